@@ -1,0 +1,785 @@
+//! The FMI 2.0 C ABI: thin `extern "C"` entry points over [`Instance`].
+//!
+//! This is the only module with `unsafe`. Each entry point checks its pointers, turns C arrays
+//! into slices, and runs the instance method inside `catch_unwind`, so that a panic becomes
+//! fmi2Fatal with the panic message logged instead of unwinding into the importer.
+//! Signatures are checked against fmi-sys's function-pointer typedefs at compile time.
+
+#![allow(non_snake_case, non_upper_case_globals)]
+
+use std::ffi::{c_char, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use fmi_sys::fmi2::*;
+
+use crate::instance::{Failure, Func, Instance, Logger, Status};
+use crate::{uri, variables};
+
+/// The importer's logger callback and its environment pointer.
+struct CLogger {
+    logger: unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
+    env: fmi2ComponentEnvironment,
+}
+
+// SAFETY: the environment pointer is only handed back to the importer's own callback; the FMI
+// standard lets an instance be used from any thread as long as calls are not concurrent.
+unsafe impl Send for CLogger {}
+
+fn c_text(s: &str) -> CString {
+    CString::new(s.replace('\0', "\\0")).unwrap_or_default()
+}
+
+impl Logger for CLogger {
+    fn log(&self, instance_name: &str, status: Status, category: &str, message: &str) {
+        let (n, c, m) = (c_text(instance_name), c_text(category), c_text(message));
+        // SAFETY: a logger supplied by the importer; the message goes through "%s", never as
+        // the format itself, so a '%' in it is printed as is.
+        unsafe {
+            (self.logger)(
+                self.env,
+                n.as_ptr(),
+                status as fmi2Status,
+                c.as_ptr(),
+                c"%s".as_ptr(),
+                m.as_ptr(),
+            )
+        }
+    }
+}
+
+fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic payload".to_string()
+    }
+}
+
+fn no_instance(func: Func) -> fmi2Status {
+    eprintln!("HydraulicDamper: {} called with a NULL component", func.name());
+    Status::Error as fmi2Status
+}
+
+/// Runs `body` on the instance behind `c`, catching panics.
+///
+/// # Safety
+/// `c` must be NULL or a component returned by `fmi2Instantiate` and not yet freed, and no other
+/// call on the same component may run concurrently (the FMI standard's rule).
+unsafe fn with_instance(c: fmi2Component, func: Func, body: impl FnOnce(&mut Instance) -> Status) -> fmi2Status {
+    if c.is_null() {
+        return no_instance(func);
+    }
+    // SAFETY: see the function's contract.
+    let inst = unsafe { &mut *(c as *mut Instance) };
+    match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
+        Ok(s) => s as fmi2Status,
+        Err(p) => {
+            let message = format!("internal error (panic): {}", panic_text(p.as_ref()));
+            let _ = catch_unwind(AssertUnwindSafe(|| {
+                inst.fail(
+                    func,
+                    Failure {
+                        status: Status::Fatal,
+                        message,
+                    },
+                )
+            }));
+            Status::Fatal as fmi2Status
+        }
+    }
+}
+
+/// A C array as a slice: `Some(&[])` for n = 0, `None` for NULL with n > 0 or an impossible n.
+///
+/// # Safety
+/// When non-NULL, `p` must point to `n` valid elements.
+unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        return Some(&[]);
+    }
+    if p.is_null() || n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        return None;
+    }
+    // SAFETY: see the function's contract.
+    Some(unsafe { std::slice::from_raw_parts(p, n) })
+}
+
+/// # Safety
+/// As [`slice`], and the memory must be writable and not aliased.
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        return Some(&mut []);
+    }
+    if p.is_null() || n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        return None;
+    }
+    // SAFETY: see the function's contract.
+    Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+}
+
+fn null_arg(inst: &mut Instance, func: Func, what: &str, n: usize) -> Status {
+    if let Err(f) = inst.check_state(func) {
+        return inst.fail(func, f);
+    }
+    inst.fail(
+        func,
+        Failure::error(format!("argument {what} is NULL (or its length {n} impossible)")),
+    )
+}
+
+/// # Safety
+/// `s` must be NULL or a NUL-terminated string.
+unsafe fn text(s: fmi2String) -> Option<String> {
+    if s.is_null() {
+        None
+    } else {
+        // SAFETY: see the function's contract.
+        Some(unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned())
+    }
+}
+
+// FMU-state handles: index + 1 of the instance's state table, scaled to look like an aligned
+// pointer. They are never dereferenced.
+const HANDLE_SCALE: usize = 16;
+
+fn to_handle(h: usize) -> fmi2FMUstate {
+    (h * HANDLE_SCALE) as fmi2FMUstate
+}
+
+fn from_handle(p: fmi2FMUstate) -> usize {
+    let x = p as usize;
+    if x % HANDLE_SCALE == 0 {
+        x / HANDLE_SCALE
+    } else {
+        0
+    }
+}
+
+// ---- functions that take no instance ------------------------------------------------------
+
+#[no_mangle]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// # Safety
+/// Pointer arguments must be NULL or valid as the FMI 2.0 standard defines them.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instanceName: fmi2String,
+    fmuType: fmi2Type,
+    fmuGUID: fmi2String,
+    fmuResourceLocation: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    loggingOn: fmi2Boolean,
+) -> fmi2Component {
+    let r = catch_unwind(AssertUnwindSafe(|| {
+        if functions.is_null() {
+            eprintln!("HydraulicDamper: fmi2Instantiate called with NULL callback functions");
+            return std::ptr::null_mut();
+        }
+        // SAFETY: non-NULL, and valid per the caller's contract.
+        let f = unsafe { &*functions };
+        let logger: Option<Box<dyn Logger>> = f.logger.map(|l| {
+            Box::new(CLogger {
+                logger: l,
+                env: f.componentEnvironment,
+            }) as Box<dyn Logger>
+        });
+        // SAFETY: strings per the caller's contract.
+        let (name, guid, res) = unsafe { (text(instanceName), text(fmuGUID), text(fmuResourceLocation)) };
+        let refuse = |logger: &Option<Box<dyn Logger>>, msg: &str| {
+            match logger {
+                Some(l) => l.log(name.as_deref().unwrap_or(""), Status::Error, "logStatusError", msg),
+                None => eprintln!("HydraulicDamper: {msg}"),
+            }
+            std::ptr::null_mut()
+        };
+        let Some(name) = name.clone() else {
+            return refuse(&logger, "fmi2Instantiate: instanceName is NULL");
+        };
+        if fmuType != fmi2Type_fmi2CoSimulation {
+            return refuse(
+                &logger,
+                &format!(
+                    "fmi2Instantiate: fmuType = {fmuType} is not supported; HydraulicDamper is a Co-Simulation FMU only (fmi2CoSimulation = 1)"
+                ),
+            );
+        }
+        let expected = variables::guid();
+        if guid.as_deref() != Some(expected.as_str()) {
+            return refuse(
+                &logger,
+                &format!(
+                    "fmi2Instantiate: fmuGUID {:?} does not match this binary's GUID {expected}: the modelDescription.xml and the binary are from different builds",
+                    guid.unwrap_or_else(|| "NULL".into())
+                ),
+            );
+        }
+        let resources = res.as_deref().and_then(uri::file_uri_to_path);
+        let inst = Box::new(Instance::new(&name, logger, loggingOn != 0, resources));
+        Box::into_raw(inst) as fmi2Component
+    }));
+    r.unwrap_or_else(|p| {
+        eprintln!("HydraulicDamper: fmi2Instantiate: internal error (panic): {}", panic_text(p.as_ref()));
+        std::ptr::null_mut()
+    })
+}
+
+/// # Safety
+/// `c` must be NULL or a live component; it must not be used afterwards.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    if c.is_null() {
+        no_instance(Func::FreeInstance);
+        return;
+    }
+    // SAFETY: created by Box::into_raw in fmi2Instantiate and not freed yet (caller's contract).
+    let inst = unsafe { Box::from_raw(c as *mut Instance) };
+    let _ = catch_unwind(AssertUnwindSafe(move || {
+        let mut inst = inst;
+        inst.free();
+        drop(inst);
+    }));
+}
+
+// ---- lifecycle ------------------------------------------------------------------------------
+
+/// # Safety
+/// `c` must be NULL or a live component; `categories` NULL or `nCategories` strings.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance(c, Func::SetDebugLogging, |i| match slice(categories, nCategories) {
+            Some(cats) => {
+                let names: Vec<Option<String>> = cats.iter().map(|&s| text(s)).collect();
+                i.set_debug_logging(loggingOn != 0, &names)
+            }
+            None => null_arg(i, Func::SetDebugLogging, "categories[]", nCategories),
+        })
+    }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    toleranceDefined: fmi2Boolean,
+    tolerance: fmi2Real,
+    startTime: fmi2Real,
+    stopTimeDefined: fmi2Boolean,
+    stopTime: fmi2Real,
+) -> fmi2Status {
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance(c, Func::SetupExperiment, |i| {
+            i.setup_experiment(
+                (toleranceDefined != 0).then_some(tolerance),
+                startTime,
+                (stopTimeDefined != 0).then_some(stopTime),
+            )
+        })
+    }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    // SAFETY: per the contract.
+    unsafe { with_instance(c, Func::EnterInitializationMode, |i| i.enter_initialization_mode()) }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    // SAFETY: per the contract.
+    unsafe { with_instance(c, Func::ExitInitializationMode, |i| i.exit_initialization_mode()) }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    // SAFETY: per the contract.
+    unsafe { with_instance(c, Func::Terminate, |i| i.terminate()) }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    // SAFETY: per the contract.
+    unsafe { with_instance(c, Func::Reset, |i| i.reset()) }
+}
+
+// ---- getters and setters --------------------------------------------------------------------
+
+macro_rules! getter {
+    ($name:ident, $func:expr, $ty:ty, |$i:ident, $vrs:ident, $out:ident| $body:expr) => {
+        /// # Safety
+        /// `c` must be NULL or a live component; `vr` and `value` NULL or `nvr` elements.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *mut $ty,
+        ) -> fmi2Status {
+            // SAFETY: per the contract.
+            unsafe {
+                with_instance(c, $func, |$i| match (slice(vr, nvr), slice_mut(value, nvr)) {
+                    (Some($vrs), Some($out)) => $body,
+                    (None, _) => null_arg($i, $func, "vr[]", nvr),
+                    (_, None) => null_arg($i, $func, "value[]", nvr),
+                })
+            }
+        }
+    };
+}
+
+getter!(fmi2GetReal, Func::GetReal, fmi2Real, |i, vrs, out| i.get_real(vrs, out));
+getter!(fmi2GetInteger, Func::GetInteger, fmi2Integer, |i, vrs, out| i.get_integer(vrs, out));
+getter!(fmi2GetBoolean, Func::GetBoolean, fmi2Boolean, |i, vrs, out| {
+    let mut b = vec![false; vrs.len()];
+    let s = i.get_boolean(vrs, &mut b);
+    if s == Status::Ok {
+        for (o, x) in out.iter_mut().zip(b) {
+            *o = fmi2Boolean::from(x);
+        }
+    }
+    s
+});
+getter!(fmi2GetString, Func::GetString, fmi2String, |i, vrs, _out| i.get_string(vrs));
+
+macro_rules! setter {
+    ($name:ident, $func:expr, $ty:ty, |$i:ident, $vrs:ident, $vals:ident| $body:expr) => {
+        /// # Safety
+        /// `c` must be NULL or a live component; `vr` and `value` NULL or `nvr` elements.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *const $ty,
+        ) -> fmi2Status {
+            // SAFETY: per the contract.
+            unsafe {
+                with_instance(c, $func, |$i| match (slice(vr, nvr), slice(value, nvr)) {
+                    (Some($vrs), Some($vals)) => $body,
+                    (None, _) => null_arg($i, $func, "vr[]", nvr),
+                    (_, None) => null_arg($i, $func, "value[]", nvr),
+                })
+            }
+        }
+    };
+}
+
+setter!(fmi2SetReal, Func::SetReal, fmi2Real, |i, vrs, vals| i.set_real(vrs, vals));
+setter!(fmi2SetInteger, Func::SetInteger, fmi2Integer, |i, vrs, vals| i.set_integer(vrs, vals));
+setter!(fmi2SetBoolean, Func::SetBoolean, fmi2Boolean, |i, vrs, vals| {
+    let b: Vec<bool> = vals.iter().map(|&x| x != 0).collect();
+    i.set_boolean(vrs, &b)
+});
+setter!(fmi2SetString, Func::SetString, fmi2String, |i, vrs, _vals| i.set_string(vrs));
+
+// ---- FMU state ------------------------------------------------------------------------------
+
+/// # Safety
+/// `c` must be NULL or a live component; `FMUstate` NULL or valid for reading and writing.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance(c, Func::GetFMUstate, |i| {
+            if FMUstate.is_null() {
+                return null_arg(i, Func::GetFMUstate, "FMUstate", 1);
+            }
+            let existing = (!(*FMUstate).is_null()).then(|| from_handle(*FMUstate));
+            match i.get_fmu_state(existing) {
+                Ok(h) => {
+                    *FMUstate = to_handle(h);
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
+    // SAFETY: per the contract.
+    unsafe { with_instance(c, Func::SetFMUstate, |i| i.set_fmu_state(from_handle(FMUstate))) }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component; `FMUstate` NULL or valid for reading and writing.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance(c, Func::FreeFMUstate, |i| {
+            if FMUstate.is_null() || (*FMUstate).is_null() {
+                // Nothing to free (the standard ignores a NULL state).
+                return match i.check_state(Func::FreeFMUstate) {
+                    Ok(()) => Status::Ok,
+                    Err(f) => i.fail(Func::FreeFMUstate, f),
+                };
+            }
+            let s = i.free_fmu_state(from_handle(*FMUstate));
+            if s == Status::Ok {
+                *FMUstate = std::ptr::null_mut();
+            }
+            s
+        })
+    }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component; `size` NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance(c, Func::SerializedFMUstateSize, |i| {
+            if size.is_null() {
+                return null_arg(i, Func::SerializedFMUstateSize, "size", 1);
+            }
+            match i.serialized_size(from_handle(FMUstate)) {
+                Ok(n) => {
+                    *size = n;
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component; `serializedState` NULL or `size` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance(c, Func::SerializeFMUstate, |i| {
+            match slice_mut(serializedState as *mut u8, size) {
+                Some(out) => i.serialize(from_handle(FMUstate), out),
+                None => null_arg(i, Func::SerializeFMUstate, "serializedState[]", size),
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component; `serializedState` NULL or `size` readable bytes;
+/// `FMUstate` NULL or valid for reading and writing.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance(c, Func::DeSerializeFMUstate, |i| {
+            if FMUstate.is_null() {
+                return null_arg(i, Func::DeSerializeFMUstate, "FMUstate", 1);
+            }
+            let Some(bytes) = slice(serializedState as *const u8, size) else {
+                return null_arg(i, Func::DeSerializeFMUstate, "serializedState[]", size);
+            };
+            let existing = (!(*FMUstate).is_null()).then(|| from_handle(*FMUstate));
+            match i.deserialize(bytes, existing) {
+                Ok(h) => {
+                    *FMUstate = to_handle(h);
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component; arrays NULL or of the given lengths.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: fmi2Component,
+    vUnknown_ref: *const fmi2ValueReference,
+    nUnknown: usize,
+    vKnown_ref: *const fmi2ValueReference,
+    nKnown: usize,
+    dvKnown: *const fmi2Real,
+    dvUnknown: *mut fmi2Real,
+) -> fmi2Status {
+    let f = Func::GetDirectionalDerivative;
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance(c, f, |i| {
+            match (
+                slice(vUnknown_ref, nUnknown),
+                slice(vKnown_ref, nKnown),
+                slice(dvKnown, nKnown),
+                slice_mut(dvUnknown, nUnknown),
+            ) {
+                (Some(u), Some(k), Some(dk), Some(out)) => i.get_directional_derivative(u, k, dk, out),
+                (None, ..) => null_arg(i, f, "vUnknown_ref[]", nUnknown),
+                (_, None, ..) => null_arg(i, f, "vKnown_ref[]", nKnown),
+                (_, _, None, _) => null_arg(i, f, "dvKnown[]", nKnown),
+                _ => null_arg(i, f, "dvUnknown[]", nUnknown),
+            }
+        })
+    }
+}
+
+// ---- co-simulation ----------------------------------------------------------------------------
+
+/// # Safety
+/// `c` must be NULL or a live component; arrays NULL or `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    let f = Func::SetRealInputDerivatives;
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance(c, f, |i| match (slice(vr, nvr), slice(order, nvr), slice(value, nvr)) {
+            (Some(v), Some(o), Some(x)) => i.set_real_input_derivatives(v, o, x),
+            (None, ..) => null_arg(i, f, "vr[]", nvr),
+            (_, None, _) => null_arg(i, f, "order[]", nvr),
+            _ => null_arg(i, f, "value[]", nvr),
+        })
+    }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component; arrays NULL or `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    let f = Func::GetRealOutputDerivatives;
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance(c, f, |i| match (slice(vr, nvr), slice(order, nvr), slice_mut(value, nvr)) {
+            (Some(v), Some(o), Some(x)) => i.get_real_output_derivatives(v, o, x),
+            (None, ..) => null_arg(i, f, "vr[]", nvr),
+            (_, None, _) => null_arg(i, f, "order[]", nvr),
+            _ => null_arg(i, f, "value[]", nvr),
+        })
+    }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    currentCommunicationPoint: fmi2Real,
+    communicationStepSize: fmi2Real,
+    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance(c, Func::DoStep, |i| {
+            i.do_step(currentCommunicationPoint, communicationStepSize)
+        })
+    }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    // SAFETY: per the contract.
+    unsafe { with_instance(c, Func::CancelStep, |i| i.cancel_step()) }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component; `value` NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+    let f = Func::GetStatus;
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance(c, f, |i| {
+            if value.is_null() {
+                return null_arg(i, f, "value", 1);
+            }
+            match s {
+                fmi2StatusKind_fmi2DoStepStatus => i.get_status_unavailable(f, "fmi2DoStepStatus"),
+                other => i.bad_status_kind(f, i64::from(other)),
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component; `value` NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+    let f = Func::GetRealStatus;
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance(c, f, |i| {
+            if value.is_null() {
+                return null_arg(i, f, "value", 1);
+            }
+            match s {
+                fmi2StatusKind_fmi2LastSuccessfulTime => match i.last_successful_time() {
+                    Ok(t) => {
+                        *value = t;
+                        Status::Ok
+                    }
+                    Err(e) => e,
+                },
+                other => i.bad_status_kind(f, i64::from(other)),
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component; `value` NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    let f = Func::GetIntegerStatus;
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance(c, f, |i| {
+            if value.is_null() {
+                return null_arg(i, f, "value", 1);
+            }
+            // FMI 2.0 defines no Integer status kind.
+            i.get_status_unavailable(f, &format!("{s} (no Integer status is defined)"))
+        })
+    }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component; `value` NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    let f = Func::GetBooleanStatus;
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance(c, f, |i| {
+            if value.is_null() {
+                return null_arg(i, f, "value", 1);
+            }
+            match s {
+                fmi2StatusKind_fmi2Terminated => match i.terminated_status() {
+                    Ok(b) => {
+                        *value = fmi2Boolean::from(b);
+                        Status::Ok
+                    }
+                    Err(e) => e,
+                },
+                other => i.bad_status_kind(f, i64::from(other)),
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `c` must be NULL or a live component; `value` NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
+    let f = Func::GetStringStatus;
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance(c, f, |i| {
+            if value.is_null() {
+                return null_arg(i, f, "value", 1);
+            }
+            match s {
+                fmi2StatusKind_fmi2PendingStatus => i.get_status_unavailable(f, "fmi2PendingStatus"),
+                other => i.bad_status_kind(f, i64::from(other)),
+            }
+        })
+    }
+}
+
+// ---- compile-time signature checks against fmi-sys ------------------------------------------
+
+const _: fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
+const _: fmi2GetVersionTYPE = Some(fmi2GetVersion);
+const _: fmi2SetDebugLoggingTYPE = Some(fmi2SetDebugLogging);
+const _: fmi2InstantiateTYPE = Some(fmi2Instantiate);
+const _: fmi2FreeInstanceTYPE = Some(fmi2FreeInstance);
+const _: fmi2SetupExperimentTYPE = Some(fmi2SetupExperiment);
+const _: fmi2EnterInitializationModeTYPE = Some(fmi2EnterInitializationMode);
+const _: fmi2ExitInitializationModeTYPE = Some(fmi2ExitInitializationMode);
+const _: fmi2TerminateTYPE = Some(fmi2Terminate);
+const _: fmi2ResetTYPE = Some(fmi2Reset);
+const _: fmi2GetRealTYPE = Some(fmi2GetReal);
+const _: fmi2GetIntegerTYPE = Some(fmi2GetInteger);
+const _: fmi2GetBooleanTYPE = Some(fmi2GetBoolean);
+const _: fmi2GetStringTYPE = Some(fmi2GetString);
+const _: fmi2SetRealTYPE = Some(fmi2SetReal);
+const _: fmi2SetIntegerTYPE = Some(fmi2SetInteger);
+const _: fmi2SetBooleanTYPE = Some(fmi2SetBoolean);
+const _: fmi2SetStringTYPE = Some(fmi2SetString);
+const _: fmi2GetFMUstateTYPE = Some(fmi2GetFMUstate);
+const _: fmi2SetFMUstateTYPE = Some(fmi2SetFMUstate);
+const _: fmi2FreeFMUstateTYPE = Some(fmi2FreeFMUstate);
+const _: fmi2SerializedFMUstateSizeTYPE = Some(fmi2SerializedFMUstateSize);
+const _: fmi2SerializeFMUstateTYPE = Some(fmi2SerializeFMUstate);
+const _: fmi2DeSerializeFMUstateTYPE = Some(fmi2DeSerializeFMUstate);
+const _: fmi2GetDirectionalDerivativeTYPE = Some(fmi2GetDirectionalDerivative);
+const _: fmi2SetRealInputDerivativesTYPE = Some(fmi2SetRealInputDerivatives);
+const _: fmi2GetRealOutputDerivativesTYPE = Some(fmi2GetRealOutputDerivatives);
+const _: fmi2DoStepTYPE = Some(fmi2DoStep);
+const _: fmi2CancelStepTYPE = Some(fmi2CancelStep);
+const _: fmi2GetStatusTYPE = Some(fmi2GetStatus);
+const _: fmi2GetRealStatusTYPE = Some(fmi2GetRealStatus);
+const _: fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
+const _: fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
+const _: fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
+

@@ -1,0 +1,413 @@
+//! The damper of `shared/paper.md`: pure physics, no FMI, no `unsafe`.
+//!
+//! Sign convention (errata 4): `z = s_rel = x − x1` (sprung minus unsprung), `z > 0` is
+//! extension (rebound). The damper force `f = f_gas + f_damp` acts on the sprung mass as `−f`
+//! and on the unsprung mass as `+f`.
+
+/// The model's parameters (paper values as defaults, errata 6 and 8 applied).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Params {
+    pub rho: f64,
+    pub cd1: f64,
+    pub cd2: f64,
+    pub a_p: f64,
+    pub a_r: f64,
+    pub a1: f64,
+    pub a2: f64,
+    pub gamma: f64,
+    pub v0: f64,
+    pub p0: f64,
+    pub n: i32,
+    pub relief: bool,
+    pub nu: f64,
+    pub k: f64,
+    pub m: f64,
+    pub x_i: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            rho: 797.18,
+            cd1: 0.7,
+            cd2: 0.7,
+            a_p: 2.513e-3,
+            a_r: 3.1416e-4,
+            a1: 3.1416e-6,
+            a2: 3.1416e-6,
+            gamma: 1.4,
+            v0: 1.9e-4,
+            p0: 13.7e5,
+            n: 2,
+            relief: true,
+            nu: 1.0,
+            k: 16000.0,
+            m: 240.0,
+            x_i: 1.86e-3,
+        }
+    }
+}
+
+/// Quantities that depend on the parameters only, derived once per parameter set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Derived {
+    /// λ = p32/p12, eq. (10).
+    pub lambda: f64,
+    /// α = A_P + λ·A_R, eq. (9).
+    pub alpha: f64,
+    /// (p12)_o = ν·k·X_i/α, eq. (15).
+    pub p12_limit: f64,
+    /// p12 = c·ż|ż| before relief, eq. (3): c = ρ/(2n²C_d1²)·(A_P/a1)².
+    pub c_p12: f64,
+    /// 2·√(m·k), the critical-damping factor of eq. (12).
+    pub two_sqrt_mk: f64,
+    /// |ż| at which |p12| reaches the limit: √(p12_limit/c).
+    pub v_open: f64,
+}
+
+impl Derived {
+    pub fn new(p: &Params) -> Derived {
+        let n = f64::from(p.n);
+        let lambda = (p.cd1 / p.cd2).powi(2) * (n * p.a1 / p.a2).powi(2) * (p.a_r / p.a_p).powi(2);
+        let alpha = p.a_p + lambda * p.a_r;
+        let p12_limit = p.nu * p.k * p.x_i / alpha;
+        let c_p12 = p.rho / (2.0 * n * n * p.cd1 * p.cd1) * (p.a_p / p.a1).powi(2);
+        Derived {
+            lambda,
+            alpha,
+            p12_limit,
+            c_p12,
+            two_sqrt_mk: 2.0 * (p.m * p.k).sqrt(),
+            v_open: (p12_limit / c_p12).sqrt(),
+        }
+    }
+}
+
+/// The part of the outputs that depends on the velocity ż only.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DampOut {
+    pub p12: f64,
+    pub p32: f64,
+    pub f_damp: f64,
+    pub beta: f64,
+    pub valve: i32,
+    pub loss_power: f64,
+    /// ∂(p12)/∂ż; the other velocity derivatives follow from it.
+    pub dp12_dv: f64,
+}
+
+/// The part of the outputs that depends on the displacement z only.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GasOut {
+    pub p30: f64,
+    pub f_gas: f64,
+    /// ∂(p30)/∂z.
+    pub dp30_ds: f64,
+}
+
+fn sgn(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// Orifice damping with the relief valves, eqs. (3), (4), (8), (10)–(12).
+/// The valve opens when |p12| from eq. (3) reaches the limit (≥).
+pub fn damping(p: &Params, d: &Derived, v: f64) -> DampOut {
+    let raw = d.c_p12 * v * v.abs();
+    let open = p.relief && raw.abs() >= d.p12_limit;
+    let (p12, dp12_dv, valve) = if open {
+        (d.p12_limit * sgn(v), 0.0, sgn(v) as i32)
+    } else {
+        (raw, 2.0 * d.c_p12 * v.abs(), 0)
+    };
+    let f_damp = d.alpha * p12;
+    let beta = if v == 0.0 {
+        0.0
+    } else {
+        f_damp / (d.two_sqrt_mk * v)
+    };
+    DampOut {
+        p12,
+        p32: d.lambda * p12,
+        f_damp,
+        beta,
+        valve,
+        loss_power: f_damp * v,
+        dp12_dv,
+    }
+}
+
+impl DampOut {
+    pub fn dp32_dv(&self, d: &Derived) -> f64 {
+        d.lambda * self.dp12_dv
+    }
+    pub fn df_damp_dv(&self, d: &Derived) -> f64 {
+        d.alpha * self.dp12_dv
+    }
+    /// ∂β/∂ż = (ż·∂f_d/∂ż − f_d)/(2√(mk)·ż²); 0 at ż = 0 (β = α·c·|ż|/(2√(mk)) has a kink there).
+    pub fn dbeta_dv(&self, d: &Derived, v: f64) -> f64 {
+        if v == 0.0 {
+            0.0
+        } else {
+            (v * self.df_damp_dv(d) - self.f_damp) / (d.two_sqrt_mk * v * v)
+        }
+    }
+    /// ∂(f_d·ż)/∂ż = f_d + ż·∂f_d/∂ż.
+    pub fn dloss_dv(&self, d: &Derived, v: f64) -> f64 {
+        self.f_damp + v * self.df_damp_dv(d)
+    }
+}
+
+/// The gas volume V0 + A_R·z of eq. (5).
+pub fn gas_volume(p: &Params, s: f64) -> f64 {
+    p.v0 + p.a_r * s
+}
+
+/// The gas column, eqs. (5) and (7). Defined only for V0 + A_R·z > 0 (errata 5).
+pub fn gas(p: &Params, s: f64) -> GasOut {
+    let vol = gas_volume(p, s);
+    let ratio = (p.v0 / vol).powf(p.gamma);
+    let p30 = -(1.0 - ratio) * p.p0;
+    GasOut {
+        p30,
+        f_gas: -p30 * p.a_r,
+        dp30_ds: -p.p0 * p.gamma * ratio * p.a_r / vol,
+    }
+}
+
+impl GasOut {
+    pub fn df_gas_ds(&self, p: &Params) -> f64 {
+        -self.dp30_ds * p.a_r
+    }
+}
+
+/// The points in (0, h) where the polynomial input velocity `v(τ) = v0 + v1·τ + v2·τ²/2`
+/// crosses 0 or ±v_open: the kinks of the loss power, sorted.
+pub fn velocity_kinks(v0: f64, v1: f64, v2: f64, v_open: f64, h: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    for target in [0.0, v_open, -v_open] {
+        // a·τ² + b·τ + c = 0
+        let (a, b, c) = (0.5 * v2, v1, v0 - target);
+        if a == 0.0 {
+            if b != 0.0 {
+                out.push(-c / b);
+            }
+        } else {
+            let disc = b * b - 4.0 * a * c;
+            if disc >= 0.0 {
+                let q = -0.5 * (b + sgn_nonzero(b) * disc.sqrt());
+                if q != 0.0 {
+                    out.push(c / q);
+                }
+                out.push(q / a);
+            }
+        }
+    }
+    out.retain(|t| t.is_finite() && *t > 0.0 && *t < h);
+    out.sort_by(f64::total_cmp);
+    out
+}
+
+fn sgn_nonzero(x: f64) -> f64 {
+    if x < 0.0 {
+        -1.0
+    } else {
+        1.0
+    }
+}
+
+/// Dissipated energy ∫ f_d(v(τ))·v(τ) dτ over [0, h] for the polynomial velocity
+/// `v(τ) = v0 + v1·τ + v2·τ²/2`, exact up to rounding: the interval is split at the kinks and each
+/// piece (a polynomial of degree ≤ 6) is integrated by 4-point Gauss–Legendre.
+pub fn dissipated_energy(p: &Params, d: &Derived, v0: f64, v1: f64, v2: f64, h: f64) -> f64 {
+    if v1 == 0.0 && v2 == 0.0 {
+        return damping(p, d, v0).loss_power * h;
+    }
+    const X: [f64; 4] = [
+        -0.861_136_311_594_052_6,
+        -0.339_981_043_584_856_3,
+        0.339_981_043_584_856_3,
+        0.861_136_311_594_052_6,
+    ];
+    const W: [f64; 4] = [
+        0.347_854_845_137_453_85,
+        0.652_145_154_862_546_1,
+        0.652_145_154_862_546_1,
+        0.347_854_845_137_453_85,
+    ];
+    let mut edges = vec![0.0];
+    edges.extend(velocity_kinks(v0, v1, v2, d.v_open, h));
+    edges.push(h);
+    let mut total = 0.0;
+    for w in edges.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+        // The branch (valve open or closed) is the one at the middle of the piece.
+        let v_mid = v0 + v1 * mid + 0.5 * v2 * mid * mid;
+        let open = p.relief && d.c_p12 * v_mid * v_mid >= d.p12_limit;
+        for (x, wt) in X.iter().zip(W) {
+            let t = mid + half * x;
+            let v = v0 + v1 * t + 0.5 * v2 * t * t;
+            let p12 = if open {
+                d.p12_limit * sgn(v)
+            } else {
+                d.c_p12 * v * v.abs()
+            };
+            total += wt * half * d.alpha * p12 * v;
+        }
+    }
+    total
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // Independent values: the paper's formulas written out again with the default parameters.
+    fn paper() -> (f64, f64, f64, f64) {
+        let (rho, cd1, cd2, ap, ar, a1, a2, n) =
+            (797.18, 0.7, 0.7, 2.513e-3, 3.1416e-4, 3.1416e-6, 3.1416e-6, 2.0);
+        let lambda = (cd1 / cd2) * (cd1 / cd2) * (n * a1 / a2) * (n * a1 / a2) * (ar / ap) * (ar / ap);
+        let alpha = ap + lambda * ar;
+        let limit = 1.0 * 16000.0 * 1.86e-3 / alpha;
+        let c = rho / (2.0 * n * n * cd1 * cd1) * (ap / a1) * (ap / a1);
+        (lambda, alpha, limit, c)
+    }
+
+    fn rel(a: f64, b: f64) -> f64 {
+        (a - b).abs() / b.abs().max(1e-300)
+    }
+
+    #[test]
+    fn derived_values_match_eqs_9_10_15() {
+        let d = Derived::new(&Params::default());
+        let (lambda, alpha, limit, c) = paper();
+        assert!(rel(d.lambda, lambda) < 1e-12);
+        assert!(rel(d.alpha, alpha) < 1e-12);
+        assert!(rel(d.p12_limit, limit) < 1e-12);
+        assert!(rel(d.c_p12, c) < 1e-12);
+        // Hand check: λ = 4·(0.125)² = 0.0625 exactly for the paper's areas ratio 0.125.
+        assert!(rel(d.lambda, 4.0 * (3.1416e-4 / 2.513e-3f64).powi(2)) < 1e-12);
+    }
+
+    #[test]
+    fn closed_valve_regime_is_quadratic_orifice_flow() {
+        let p = Params::default();
+        let d = Derived::new(&p);
+        let (lambda, alpha, limit, c) = paper();
+        for v in [-0.009f64, 0.003, 0.009] {
+            let o = damping(&p, &d, v);
+            let p12 = c * v * v.abs();
+            assert!(p12.abs() < limit, "v = {v} should be below the threshold");
+            assert_eq!(o.valve, 0);
+            assert!(rel(o.p12, p12) < 1e-12);
+            assert!(rel(o.p32, lambda * p12) < 1e-12);
+            assert!(rel(o.f_damp, alpha * p12) < 1e-12);
+            // eq. (13): β = α/(2√(mk))·c·|ż|
+            let beta = alpha / (2.0 * (240.0f64 * 16000.0).sqrt()) * c * v.abs();
+            assert!(rel(o.beta, beta) < 1e-12);
+            assert!(rel(o.loss_power, alpha * p12 * v) < 1e-12);
+        }
+    }
+
+    #[test]
+    fn relief_regime_caps_the_force_eq_11_and_beta_falls_as_one_over_v_eq_14() {
+        let p = Params::default();
+        let d = Derived::new(&p);
+        let (_, alpha, limit, _) = paper();
+        for v in [-1.0f64, -0.2, 0.2, 1.0] {
+            let o = damping(&p, &d, v);
+            assert_eq!(o.valve, v.signum() as i32);
+            assert!(rel(o.p12, limit * v.signum()) < 1e-12);
+            assert!(rel(o.f_damp, alpha * limit * v.signum()) < 1e-12);
+            let beta = alpha * limit / (2.0 * (240.0f64 * 16000.0).sqrt() * v.abs());
+            assert!(rel(o.beta, beta) < 1e-12);
+            assert_eq!(o.dp12_dv, 0.0);
+        }
+    }
+
+    #[test]
+    fn valve_opens_exactly_at_the_threshold() {
+        let p = Params::default();
+        let d = Derived::new(&p);
+        let (_, _, limit, c) = paper();
+        let v_open = (limit / c).sqrt();
+        assert!(rel(d.v_open, v_open) < 1e-12);
+        let below = damping(&p, &d, v_open * (1.0 - 1e-9));
+        let above = damping(&p, &d, v_open * (1.0 + 1e-9));
+        assert_eq!(below.valve, 0);
+        assert_eq!(above.valve, 1);
+        // The force is continuous across the threshold.
+        assert!(rel(below.f_damp, above.f_damp) < 1e-8);
+        let conventional = Params {
+            relief: false,
+            ..p
+        };
+        assert_eq!(damping(&conventional, &d, 10.0 * v_open).valve, 0);
+    }
+
+    #[test]
+    fn gas_spring_matches_eq_5_and_is_restoring() {
+        let p = Params::default();
+        for s in [-0.1f64, -0.01, 0.0, 0.02, 0.3] {
+            let vol: f64 = 1.9e-4 + 3.1416e-4 * s;
+            let p30 = -((vol.powf(1.4) - 1.9e-4f64.powf(1.4)) / vol.powf(1.4)) * 13.7e5;
+            let g = gas(&p, s);
+            assert!((g.p30 - p30).abs() <= 1e-9 * p30.abs().max(1.0));
+            assert!((g.f_gas + p30 * 3.1416e-4).abs() <= 1e-9 * (p30 * 3.1416e-4).abs().max(1e-3));
+            assert!(g.f_gas * s >= 0.0, "the gas force opposes the displacement");
+        }
+        assert_eq!(gas(&p, 0.0).f_gas, 0.0);
+    }
+
+    #[test]
+    fn derivatives_match_central_differences() {
+        let p = Params::default();
+        let d = Derived::new(&p);
+        for v in [-0.5f64, -0.02, 0.01, 0.05, 0.8] {
+            let h = 1e-7 * v.abs();
+            let (a, b, o) = (damping(&p, &d, v - h), damping(&p, &d, v + h), damping(&p, &d, v));
+            let fd = (b.f_damp - a.f_damp) / (2.0 * h);
+            assert!((o.df_damp_dv(&d) - fd).abs() <= 1e-5 * fd.abs().max(1.0));
+            let fb = (b.beta - a.beta) / (2.0 * h);
+            assert!((o.dbeta_dv(&d, v) - fb).abs() <= 1e-5 * fb.abs().max(1e-3));
+            let fl = (b.loss_power - a.loss_power) / (2.0 * h);
+            assert!((o.dloss_dv(&d, v) - fl).abs() <= 1e-5 * fl.abs().max(1.0));
+        }
+        for s in [-0.2, 0.0, 0.1] {
+            let h = 1e-6;
+            let fd = (gas(&p, s + h).f_gas - gas(&p, s - h).f_gas) / (2.0 * h);
+            assert!((gas(&p, s).df_gas_ds(&p) - fd).abs() <= 1e-6 * fd.abs());
+        }
+    }
+
+    #[test]
+    fn energy_of_a_linear_velocity_ramp_is_exact() {
+        // Conventional: ∫0^h α·c·|v|³ dτ for v = a·τ is α·c·a³·h⁴/4.
+        let p = Params {
+            relief: false,
+            ..Params::default()
+        };
+        let d = Derived::new(&p);
+        let (a, h) = (2.0, 0.1);
+        let e = dissipated_energy(&p, &d, 0.0, a, 0.0, h);
+        let exact = d.alpha * d.c_p12 * a.powi(3) * h.powi(4) / 4.0;
+        assert!(rel(e, exact) < 1e-12, "{e} vs {exact}");
+        // Modified, ramp from −1 to +1 m/s: closed below v_open, capped above.
+        let p = Params::default();
+        let d = Derived::new(&p);
+        let (v0, a, h) = (-1.0, 20.0, 0.1);
+        let e = dissipated_energy(&p, &d, v0, a, 0.0, h);
+        let vo = d.v_open;
+        let fcap = d.alpha * d.p12_limit;
+        // |v| from v_open to 1 on both sides: ∫ fcap·|v| dv / a; inside: ∫ α c |v|³ dv / a.
+        let outside = 2.0 * fcap * (1.0 - vo * vo) / 2.0 / a;
+        let inside = 2.0 * d.alpha * d.c_p12 * vo.powi(4) / 4.0 / a;
+        assert!(rel(e, outside + inside) < 1e-12, "{e} vs {}", outside + inside);
+    }
+}
