@@ -7,8 +7,9 @@
 
 #![deny(unsafe_code)]
 
+/// The C ABI (also callable from Rust, for the fuzzer and the benchmarks).
 #[allow(unsafe_code)]
-mod ffi;
+pub mod ffi;
 pub mod instance;
 pub mod physics;
 pub mod state;
