@@ -3,8 +3,9 @@
 //! units, starts and dependencies cannot drift from what the binary does.
 
 use hydraulic_damper::variables::{
-    self, format_real, Causality, Start, Type, Variable, CAPABILITIES, DEFAULT_EXPERIMENT, LOG_CATEGORIES,
-    MAX_DERIVATIVE_ORDER, MODEL_DESCRIPTION, MODEL_IDENTIFIER, UNITS, VARIABLES, VERSION,
+    self, format_real, Causality, Start, Type, Variable, CAPABILITIES, DEFAULT_EXPERIMENT,
+    LOG_CATEGORIES, MAX_DERIVATIVE_ORDER, MODEL_DESCRIPTION, MODEL_IDENTIFIER, UNITS, VARIABLES,
+    VERSION,
 };
 use serde::Serialize;
 
@@ -232,7 +233,11 @@ fn model_structure() -> ModelStructure {
         .iter()
         .filter(|v| v.causality == Causality::Output)
         .map(|v| {
-            let deps: Vec<String> = v.depends_on.iter().map(|d| variables::index_of(*d).to_string()).collect();
+            let deps: Vec<String> = v
+                .depends_on
+                .iter()
+                .map(|d| variables::index_of(*d).to_string())
+                .collect();
             Unknown {
                 index: variables::index_of(v.vr),
                 dependencies_kind: Some(vec!["dependent"; deps.len()].join(" ")),
@@ -244,7 +249,12 @@ fn model_structure() -> ModelStructure {
     // parameters and (outputs) the inputs, so the dependencies attribute is left out ("all").
     let initial_unknowns = VARIABLES
         .iter()
-        .filter(|v| matches!(v.causality, Causality::Output | Causality::CalculatedParameter))
+        .filter(|v| {
+            matches!(
+                v.causality,
+                Causality::Output | Causality::CalculatedParameter
+            )
+        })
         .map(|v| Unknown {
             index: variables::index_of(v.vr),
             dependencies: None,
@@ -317,11 +327,15 @@ pub fn render_xml() -> Result<String, quick_xml::SeError> {
     let mut ser = quick_xml::se::Serializer::new(&mut body);
     ser.indent(' ', 2);
     md.serialize(ser)?;
-    Ok(format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n"))
+    Ok(format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n"
+    ))
 }
 
 fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 /// The variable table as Markdown rows (used by the HTML page and checked against README.md).
@@ -347,6 +361,17 @@ pub fn variable_rows() -> Vec<[String; 8]> {
             ]
         })
         .collect()
+}
+
+/// The interface table in Markdown, as README.md shows it.
+pub fn interface_table_markdown() -> String {
+    let mut t = String::from(
+        "| vr | name | causality | variability | type | unit | start | description |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in variable_rows() {
+        t.push_str(&format!("| {} |\n", r.join(" | ")));
+    }
+    t
 }
 
 /// documentation/index.html: what the model is, the variable table, the equations, the sign
@@ -424,10 +449,24 @@ mod tests {
     }
 
     #[test]
+    fn readme_shows_the_current_interface_table() {
+        let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md")).unwrap();
+        let table = interface_table_markdown();
+        assert!(
+            readme.contains(&table),
+            "README.md's interface table is out of date; it must contain:\n{table}"
+        );
+    }
+
+    #[test]
     fn every_output_is_an_initial_unknown() {
         let ms = model_structure();
         for u in &ms.outputs.unknowns {
-            assert!(ms.initial_unknowns.unknowns.iter().any(|i| i.index == u.index));
+            assert!(ms
+                .initial_unknowns
+                .unknowns
+                .iter()
+                .any(|i| i.index == u.index));
         }
     }
 }
