@@ -17,7 +17,14 @@ use crate::{uri, variables};
 
 /// The importer's logger callback and its environment pointer.
 struct CLogger {
-    logger: unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
+    logger: unsafe extern "C" fn(
+        fmi2ComponentEnvironment,
+        fmi2String,
+        fmi2Status,
+        fmi2String,
+        fmi2String,
+        ...
+    ),
     env: fmi2ComponentEnvironment,
 }
 
@@ -58,7 +65,10 @@ fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
 }
 
 fn no_instance(func: Func) -> fmi2Status {
-    eprintln!("HydraulicDamper: {} called with a NULL component", func.name());
+    eprintln!(
+        "HydraulicDamper: {} called with a NULL component",
+        func.name()
+    );
     Status::Error as fmi2Status
 }
 
@@ -67,7 +77,11 @@ fn no_instance(func: Func) -> fmi2Status {
 /// # Safety
 /// `c` must be NULL or a component returned by `fmi2Instantiate` and not yet freed, and no other
 /// call on the same component may run concurrently (the FMI standard's rule).
-unsafe fn with_instance(c: fmi2Component, func: Func, body: impl FnOnce(&mut Instance) -> Status) -> fmi2Status {
+unsafe fn with_instance(
+    c: fmi2Component,
+    func: Func,
+    body: impl FnOnce(&mut Instance) -> Status,
+) -> fmi2Status {
     if c.is_null() {
         return no_instance(func);
     }
@@ -125,7 +139,9 @@ fn null_arg(inst: &mut Instance, func: Func, what: &str, n: usize) -> Status {
     }
     inst.fail(
         func,
-        Failure::error(format!("argument {what} is NULL (or its length {n} impossible)")),
+        Failure::error(format!(
+            "argument {what} is NULL (or its length {n} impossible)"
+        )),
     )
 }
 
@@ -150,7 +166,7 @@ fn to_handle(h: usize) -> fmi2FMUstate {
 
 fn from_handle(p: fmi2FMUstate) -> usize {
     let x = p as usize;
-    if x % HANDLE_SCALE == 0 {
+    if x.is_multiple_of(HANDLE_SCALE) {
         x / HANDLE_SCALE
     } else {
         0
@@ -195,10 +211,16 @@ pub unsafe extern "C" fn fmi2Instantiate(
             }) as Box<dyn Logger>
         });
         // SAFETY: strings per the caller's contract.
-        let (name, guid, res) = unsafe { (text(instanceName), text(fmuGUID), text(fmuResourceLocation)) };
+        let (name, guid, res) =
+            unsafe { (text(instanceName), text(fmuGUID), text(fmuResourceLocation)) };
         let refuse = |logger: &Option<Box<dyn Logger>>, msg: &str| {
             match logger {
-                Some(l) => l.log(name.as_deref().unwrap_or(""), Status::Error, "logStatusError", msg),
+                Some(l) => l.log(
+                    name.as_deref().unwrap_or(""),
+                    Status::Error,
+                    "logStatusError",
+                    msg,
+                ),
                 None => eprintln!("HydraulicDamper: {msg}"),
             }
             std::ptr::null_mut()
@@ -229,7 +251,10 @@ pub unsafe extern "C" fn fmi2Instantiate(
         Box::into_raw(inst) as fmi2Component
     }));
     r.unwrap_or_else(|p| {
-        eprintln!("HydraulicDamper: fmi2Instantiate: internal error (panic): {}", panic_text(p.as_ref()));
+        eprintln!(
+            "HydraulicDamper: fmi2Instantiate: internal error (panic): {}",
+            panic_text(p.as_ref())
+        );
         std::ptr::null_mut()
     })
 }
@@ -264,12 +289,14 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 ) -> fmi2Status {
     // SAFETY: per the contract.
     unsafe {
-        with_instance(c, Func::SetDebugLogging, |i| match slice(categories, nCategories) {
-            Some(cats) => {
-                let names: Vec<Option<String>> = cats.iter().map(|&s| text(s)).collect();
-                i.set_debug_logging(loggingOn != 0, &names)
+        with_instance(c, Func::SetDebugLogging, |i| {
+            match slice(categories, nCategories) {
+                Some(cats) => {
+                    let names: Vec<Option<String>> = cats.iter().map(|&s| text(s)).collect();
+                    i.set_debug_logging(loggingOn != 0, &names)
+                }
+                None => null_arg(i, Func::SetDebugLogging, "categories[]", nCategories),
             }
-            None => null_arg(i, Func::SetDebugLogging, "categories[]", nCategories),
         })
     }
 }
@@ -302,7 +329,11 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
     // SAFETY: per the contract.
-    unsafe { with_instance(c, Func::EnterInitializationMode, |i| i.enter_initialization_mode()) }
+    unsafe {
+        with_instance(c, Func::EnterInitializationMode, |i| {
+            i.enter_initialization_mode()
+        })
+    }
 }
 
 /// # Safety
@@ -310,7 +341,11 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2St
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
     // SAFETY: per the contract.
-    unsafe { with_instance(c, Func::ExitInitializationMode, |i| i.exit_initialization_mode()) }
+    unsafe {
+        with_instance(c, Func::ExitInitializationMode, |i| {
+            i.exit_initialization_mode()
+        })
+    }
 }
 
 /// # Safety
@@ -344,29 +379,47 @@ macro_rules! getter {
         ) -> fmi2Status {
             // SAFETY: per the contract.
             unsafe {
-                with_instance(c, $func, |$i| match (slice(vr, nvr), slice_mut(value, nvr)) {
-                    (Some($vrs), Some($out)) => $body,
-                    (None, _) => null_arg($i, $func, "vr[]", nvr),
-                    (_, None) => null_arg($i, $func, "value[]", nvr),
+                with_instance(c, $func, |$i| {
+                    match (slice(vr, nvr), slice_mut(value, nvr)) {
+                        (Some($vrs), Some($out)) => $body,
+                        (None, _) => null_arg($i, $func, "vr[]", nvr),
+                        (_, None) => null_arg($i, $func, "value[]", nvr),
+                    }
                 })
             }
         }
     };
 }
 
-getter!(fmi2GetReal, Func::GetReal, fmi2Real, |i, vrs, out| i.get_real(vrs, out));
-getter!(fmi2GetInteger, Func::GetInteger, fmi2Integer, |i, vrs, out| i.get_integer(vrs, out));
-getter!(fmi2GetBoolean, Func::GetBoolean, fmi2Boolean, |i, vrs, out| {
-    let mut b = vec![false; vrs.len()];
-    let s = i.get_boolean(vrs, &mut b);
-    if s == Status::Ok {
-        for (o, x) in out.iter_mut().zip(b) {
-            *o = fmi2Boolean::from(x);
+getter!(fmi2GetReal, Func::GetReal, fmi2Real, |i, vrs, out| i
+    .get_real(vrs, out));
+getter!(
+    fmi2GetInteger,
+    Func::GetInteger,
+    fmi2Integer,
+    |i, vrs, out| i.get_integer(vrs, out)
+);
+getter!(
+    fmi2GetBoolean,
+    Func::GetBoolean,
+    fmi2Boolean,
+    |i, vrs, out| {
+        let mut b = vec![false; vrs.len()];
+        let s = i.get_boolean(vrs, &mut b);
+        if s == Status::Ok {
+            for (o, x) in out.iter_mut().zip(b) {
+                *o = fmi2Boolean::from(x);
+            }
         }
+        s
     }
-    s
-});
-getter!(fmi2GetString, Func::GetString, fmi2String, |i, vrs, _out| i.get_string(vrs));
+);
+getter!(
+    fmi2GetString,
+    Func::GetString,
+    fmi2String,
+    |i, vrs, _out| i.get_string(vrs)
+);
 
 macro_rules! setter {
     ($name:ident, $func:expr, $ty:ty, |$i:ident, $vrs:ident, $vals:ident| $body:expr) => {
@@ -391,20 +444,39 @@ macro_rules! setter {
     };
 }
 
-setter!(fmi2SetReal, Func::SetReal, fmi2Real, |i, vrs, vals| i.set_real(vrs, vals));
-setter!(fmi2SetInteger, Func::SetInteger, fmi2Integer, |i, vrs, vals| i.set_integer(vrs, vals));
-setter!(fmi2SetBoolean, Func::SetBoolean, fmi2Boolean, |i, vrs, vals| {
-    let b: Vec<bool> = vals.iter().map(|&x| x != 0).collect();
-    i.set_boolean(vrs, &b)
-});
-setter!(fmi2SetString, Func::SetString, fmi2String, |i, vrs, _vals| i.set_string(vrs));
+setter!(fmi2SetReal, Func::SetReal, fmi2Real, |i, vrs, vals| i
+    .set_real(vrs, vals));
+setter!(
+    fmi2SetInteger,
+    Func::SetInteger,
+    fmi2Integer,
+    |i, vrs, vals| i.set_integer(vrs, vals)
+);
+setter!(
+    fmi2SetBoolean,
+    Func::SetBoolean,
+    fmi2Boolean,
+    |i, vrs, vals| {
+        let b: Vec<bool> = vals.iter().map(|&x| x != 0).collect();
+        i.set_boolean(vrs, &b)
+    }
+);
+setter!(
+    fmi2SetString,
+    Func::SetString,
+    fmi2String,
+    |i, vrs, _vals| i.set_string(vrs)
+);
 
 // ---- FMU state ------------------------------------------------------------------------------
 
 /// # Safety
 /// `c` must be NULL or a live component; `FMUstate` NULL or valid for reading and writing.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
     // SAFETY: per the contract.
     unsafe {
         with_instance(c, Func::GetFMUstate, |i| {
@@ -428,13 +500,20 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FM
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
     // SAFETY: per the contract.
-    unsafe { with_instance(c, Func::SetFMUstate, |i| i.set_fmu_state(from_handle(FMUstate))) }
+    unsafe {
+        with_instance(c, Func::SetFMUstate, |i| {
+            i.set_fmu_state(from_handle(FMUstate))
+        })
+    }
 }
 
 /// # Safety
 /// `c` must be NULL or a live component; `FMUstate` NULL or valid for reading and writing.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
     // SAFETY: per the contract.
     unsafe {
         with_instance(c, Func::FreeFMUstate, |i| {
@@ -552,7 +631,9 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
                 slice(dvKnown, nKnown),
                 slice_mut(dvUnknown, nUnknown),
             ) {
-                (Some(u), Some(k), Some(dk), Some(out)) => i.get_directional_derivative(u, k, dk, out),
+                (Some(u), Some(k), Some(dk), Some(out)) => {
+                    i.get_directional_derivative(u, k, dk, out)
+                }
                 (None, ..) => null_arg(i, f, "vUnknown_ref[]", nUnknown),
                 (_, None, ..) => null_arg(i, f, "vKnown_ref[]", nKnown),
                 (_, _, None, _) => null_arg(i, f, "dvKnown[]", nKnown),
@@ -577,11 +658,13 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     let f = Func::SetRealInputDerivatives;
     // SAFETY: per the contract.
     unsafe {
-        with_instance(c, f, |i| match (slice(vr, nvr), slice(order, nvr), slice(value, nvr)) {
-            (Some(v), Some(o), Some(x)) => i.set_real_input_derivatives(v, o, x),
-            (None, ..) => null_arg(i, f, "vr[]", nvr),
-            (_, None, _) => null_arg(i, f, "order[]", nvr),
-            _ => null_arg(i, f, "value[]", nvr),
+        with_instance(c, f, |i| {
+            match (slice(vr, nvr), slice(order, nvr), slice(value, nvr)) {
+                (Some(v), Some(o), Some(x)) => i.set_real_input_derivatives(v, o, x),
+                (None, ..) => null_arg(i, f, "vr[]", nvr),
+                (_, None, _) => null_arg(i, f, "order[]", nvr),
+                _ => null_arg(i, f, "value[]", nvr),
+            }
         })
     }
 }
@@ -599,11 +682,13 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     let f = Func::GetRealOutputDerivatives;
     // SAFETY: per the contract.
     unsafe {
-        with_instance(c, f, |i| match (slice(vr, nvr), slice(order, nvr), slice_mut(value, nvr)) {
-            (Some(v), Some(o), Some(x)) => i.get_real_output_derivatives(v, o, x),
-            (None, ..) => null_arg(i, f, "vr[]", nvr),
-            (_, None, _) => null_arg(i, f, "order[]", nvr),
-            _ => null_arg(i, f, "value[]", nvr),
+        with_instance(c, f, |i| {
+            match (slice(vr, nvr), slice(order, nvr), slice_mut(value, nvr)) {
+                (Some(v), Some(o), Some(x)) => i.get_real_output_derivatives(v, o, x),
+                (None, ..) => null_arg(i, f, "vr[]", nvr),
+                (_, None, _) => null_arg(i, f, "order[]", nvr),
+                _ => null_arg(i, f, "value[]", nvr),
+            }
         })
     }
 }
@@ -636,7 +721,11 @@ pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
 /// # Safety
 /// `c` must be NULL or a live component; `value` NULL or writable.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
     let f = Func::GetStatus;
     // SAFETY: per the contract.
     unsafe {
@@ -655,7 +744,11 @@ pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, valu
 /// # Safety
 /// `c` must be NULL or a live component; `value` NULL or writable.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     let f = Func::GetRealStatus;
     // SAFETY: per the contract.
     unsafe {
@@ -730,7 +823,11 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
 /// # Safety
 /// `c` must be NULL or a live component; `value` NULL or writable.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
     let f = Func::GetStringStatus;
     // SAFETY: per the contract.
     unsafe {
@@ -739,7 +836,9 @@ pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind
                 return null_arg(i, f, "value", 1);
             }
             match s {
-                fmi2StatusKind_fmi2PendingStatus => i.get_status_unavailable(f, "fmi2PendingStatus"),
+                fmi2StatusKind_fmi2PendingStatus => {
+                    i.get_status_unavailable(f, "fmi2PendingStatus")
+                }
                 other => i.bad_status_kind(f, i64::from(other)),
             }
         })
@@ -782,4 +881,3 @@ const _: fmi2GetRealStatusTYPE = Some(fmi2GetRealStatus);
 const _: fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
 const _: fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
 const _: fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
-

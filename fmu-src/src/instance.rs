@@ -355,7 +355,10 @@ pub fn check_params(p: &Params) -> Result<Derived, String> {
         ("lambda", d.lambda),
         ("alpha", d.alpha),
         ("p12_limit", d.p12_limit),
-        ("the orifice coefficient rho/(2 n^2 Cd1^2)*(A_P/a1)^2", d.c_p12),
+        (
+            "the orifice coefficient rho/(2 n^2 Cd1^2)*(A_P/a1)^2",
+            d.c_p12,
+        ),
         ("2*sqrt(m*k)", d.two_sqrt_mk),
         ("the valve-opening velocity", d.v_open),
     ] {
@@ -383,7 +386,7 @@ fn v_bound(p: &Params, d: &Derived) -> f64 {
 fn check_s(p: &Params, s: f64) -> Result<GasOut, String> {
     let vol = physics::gas_volume(p, s);
     let s_min = -p.v0 / p.a_r;
-    if !s.is_finite() || !(vol > 0.0) {
+    if !s.is_finite() || vol.is_nan() || vol <= 0.0 {
         return Err(format!(
             "input s_rel = {s} m gives the gas volume V0 + A_R*s_rel = {vol} m3, which must be > 0; allowed range s_rel > -V0/A_R = {s_min} m"
         ));
@@ -400,9 +403,18 @@ fn check_s(p: &Params, s: f64) -> Result<GasOut, String> {
 fn check_v(p: &Params, d: &Derived, v: f64) -> Result<DampOut, String> {
     let o = physics::damping(p, d, v);
     let ok = v.is_finite()
-        && [o.p12, o.p32, o.f_damp, o.beta, o.loss_power, o.dp12_dv, o.dbeta_dv(d, v), o.dloss_dv(d, v)]
-            .iter()
-            .all(|x| x.is_finite());
+        && [
+            o.p12,
+            o.p32,
+            o.f_damp,
+            o.beta,
+            o.loss_power,
+            o.dp12_dv,
+            o.dbeta_dv(d, v),
+            o.dloss_dv(d, v),
+        ]
+        .iter()
+        .all(|x| x.is_finite());
     if !ok {
         return Err(format!(
             "input v_rel = {v} m/s makes the damping outputs overflow; allowed range |v_rel| < {:e} m/s",
@@ -422,7 +434,11 @@ impl Instance {
         Instance {
             name: name.to_string(),
             logger,
-            log_mask: if logging_on { STATUS_BITS | DEBUG_BITS } else { STATUS_BITS },
+            log_mask: if logging_on {
+                STATUS_BITS | DEBUG_BITS
+            } else {
+                STATUS_BITS
+            },
             mode: Mode::Instantiated,
             model: Model::default(),
             resource_location,
@@ -550,7 +566,10 @@ impl Instance {
             self.log(
                 Status::Ok,
                 Category::ValveEvents,
-                &format!("t = {t} s: {} relief valve closed (v_rel = {v} m/s)", which(old)),
+                &format!(
+                    "t = {t} s: {} relief valve closed (v_rel = {v} m/s)",
+                    which(old)
+                ),
             );
         }
         if new != 0 {
@@ -639,7 +658,10 @@ impl Instance {
             for c in categories {
                 match c.as_deref() {
                     Some("logAll") => set(STATUS_BITS | DEBUG_BITS),
-                    Some(name) => match variables::LOG_CATEGORIES.iter().position(|(n, _)| *n == name) {
+                    Some(name) => match variables::LOG_CATEGORIES
+                        .iter()
+                        .position(|(n, _)| *n == name)
+                    {
                         Some(i) => set(1 << i),
                         None => unknown.push(name.to_string()),
                     },
@@ -660,10 +682,17 @@ impl Instance {
         })
     }
 
-    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Status {
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Status {
         self.run_status(Func::SetupExperiment, |me| {
             if !start.is_finite() {
-                return Err(Failure::error(format!("startTime = {start} must be finite")));
+                return Err(Failure::error(format!(
+                    "startTime = {start} must be finite"
+                )));
             }
             if let Some(stop) = stop {
                 if !(stop.is_finite() && stop >= start) {
@@ -674,7 +703,9 @@ impl Instance {
             }
             if let Some(t) = tolerance {
                 if !(t.is_finite() && t > 0.0) {
-                    return Err(Failure::error(format!("tolerance = {t} must be finite and > 0")));
+                    return Err(Failure::error(format!(
+                        "tolerance = {t} must be finite and > 0"
+                    )));
                 }
             }
             me.model.time = start;
@@ -729,9 +760,8 @@ impl Instance {
     // ---- getters and setters --------------------------------------------------------------
 
     fn variable(vr: u32, ty: Type) -> Res<&'static Variable> {
-        let v = variables::lookup(vr).ok_or_else(|| {
-            Failure::error(format!("unknown value reference {vr}"))
-        })?;
+        let v = variables::lookup(vr)
+            .ok_or_else(|| Failure::error(format!("unknown value reference {vr}")))?;
         if v.ty != ty {
             return Err(Failure::error(format!(
                 "value reference {vr} ({}) is a {} variable, not {}",
@@ -749,12 +779,10 @@ impl Instance {
             if vrs.first() == Some(&crate::PANIC_PROBE_VR) {
                 panic!("deliberate panic probe (feature panic-probe)");
             }
-            let mut vals = Vec::with_capacity(vrs.len());
-            for &vr in vrs {
+            for (o, &vr) in out.iter_mut().zip(vrs) {
                 let v = Self::variable(vr, Type::Real)?;
-                vals.push(me.real_value(v)?);
+                *o = me.real_value(v)?;
             }
-            out.copy_from_slice(&vals);
             Ok(Status::Ok)
         })
     }
@@ -825,9 +853,19 @@ impl Instance {
     fn commit(&mut self, candidate: Model) -> Res<Status> {
         let params_changed = candidate.params != self.model.params;
         if self.mode == Mode::StepComplete {
+            // Parameters are fixed here, so the derived values and caches stay valid.
             let d = self.derived()?;
-            check_s(&candidate.params, candidate.s_rel).map_err(Failure::error)?;
-            check_v(&candidate.params, &d, candidate.v_rel).map_err(Failure::error)?;
+            let (p, s, v) = (&candidate.params, candidate.s_rel, candidate.v_rel);
+            let gas = match self.gas_cache {
+                Some((key, g)) if key.to_bits() == s.to_bits() => g,
+                _ => check_s(p, s).map_err(Failure::error)?,
+            };
+            let damp = match self.damp_cache {
+                Some((key, o)) if key.to_bits() == v.to_bits() => o,
+                _ => check_v(p, &d, v).map_err(Failure::error)?,
+            };
+            self.gas_cache = Some((s, gas));
+            self.damp_cache = Some((v, damp));
         }
         self.model = candidate;
         if params_changed {
@@ -896,7 +934,12 @@ impl Instance {
 
     // ---- co-simulation --------------------------------------------------------------------
 
-    pub fn set_real_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], vals: &[f64]) -> Status {
+    pub fn set_real_input_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        vals: &[f64],
+    ) -> Status {
         self.run_status(Func::SetRealInputDerivatives, |me| {
             let mut c = me.model;
             for ((&vr, &order), &x) in vrs.iter().zip(orders).zip(vals) {
@@ -928,7 +971,12 @@ impl Instance {
         })
     }
 
-    pub fn get_real_output_derivatives(&mut self, vrs: &[u32], orders: &[i32], out: &mut [f64]) -> Status {
+    pub fn get_real_output_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        out: &mut [f64],
+    ) -> Status {
         self.run_status(Func::GetRealOutputDerivatives, |me| {
             let mut vals = Vec::with_capacity(vrs.len());
             for (&vr, &order) in vrs.iter().zip(orders) {
@@ -959,13 +1007,22 @@ impl Instance {
         })
     }
 
-    pub fn get_directional_derivative(&mut self, unknowns: &[u32], knowns: &[u32], dknown: &[f64], out: &mut [f64]) -> Status {
+    pub fn get_directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dknown: &[f64],
+        out: &mut [f64],
+    ) -> Status {
         self.run_status(Func::GetDirectionalDerivative, |me| {
             let (mut ds, mut dv) = (0.0, 0.0);
             for (&vr, &x) in knowns.iter().zip(dknown) {
                 let v = Self::variable(vr, Type::Real)?;
                 if !x.is_finite() {
-                    return Err(Failure::error(format!("seed dvKnown for {} = {x} must be finite", v.name)));
+                    return Err(Failure::error(format!(
+                        "seed dvKnown for {} = {x} must be finite",
+                        v.name
+                    )));
                 }
                 match v.vr {
                     Vr::SRel => ds += x,
@@ -1083,7 +1140,9 @@ impl Instance {
     /// A status call with a kind outside the enum.
     pub fn bad_status_kind(&mut self, func: Func, kind: i64) -> Status {
         self.run_status(func, |_| {
-            Err(Failure::error(format!("unknown or unsupported status kind {kind} for this function")))
+            Err(Failure::error(format!(
+                "unknown or unsupported status kind {kind} for this function"
+            )))
         })
     }
 
@@ -1198,7 +1257,10 @@ mod tests {
 
     impl Logger for Collect {
         fn log(&self, _name: &str, status: Status, category: &str, message: &str) {
-            self.0.lock().unwrap().push((status, category.into(), message.into()));
+            self.0
+                .lock()
+                .unwrap()
+                .push((status, category.into(), message.into()));
         }
     }
 
@@ -1236,10 +1298,19 @@ mod tests {
         assert_eq!(i.mode(), Mode::Error);
         let msgs = log.0.lock().unwrap().clone();
         let last = &msgs.last().unwrap().2;
-        assert!(last.contains("fmi2SetReal") && last.contains("s_rel") && last.contains("allowed range"), "{last}");
+        assert!(
+            last.contains("fmi2SetReal")
+                && last.contains("s_rel")
+                && last.contains("allowed range"),
+            "{last}"
+        );
         assert_eq!(i.model().v_rel, 0.02, "the batch is all or nothing");
         assert_eq!(get(&mut i, Vr::F), f);
-        assert_eq!(i.do_step(0.0, 0.1), Status::Error, "only the calls the standard allows after fmi2Error");
+        assert_eq!(
+            i.do_step(0.0, 0.1),
+            Status::Error,
+            "only the calls the standard allows after fmi2Error"
+        );
         assert_eq!(i.reset(), Status::Ok);
         assert_eq!(i.mode(), Mode::Instantiated);
     }

@@ -270,9 +270,11 @@ mod tests {
 
     // Independent values: the paper's formulas written out again with the default parameters.
     fn paper() -> (f64, f64, f64, f64) {
-        let (rho, cd1, cd2, ap, ar, a1, a2, n) =
-            (797.18, 0.7, 0.7, 2.513e-3, 3.1416e-4, 3.1416e-6, 3.1416e-6, 2.0);
-        let lambda = (cd1 / cd2) * (cd1 / cd2) * (n * a1 / a2) * (n * a1 / a2) * (ar / ap) * (ar / ap);
+        let (rho, cd1, cd2, ap, ar, a1, a2, n) = (
+            797.18, 0.7, 0.7, 2.513e-3, 3.1416e-4, 3.1416e-6, 3.1416e-6, 2.0,
+        );
+        let lambda =
+            (cd1 / cd2) * (cd1 / cd2) * (n * a1 / a2) * (n * a1 / a2) * (ar / ap) * (ar / ap);
         let alpha = ap + lambda * ar;
         let limit = 1.0 * 16000.0 * 1.86e-3 / alpha;
         let c = rho / (2.0 * n * n * cd1 * cd1) * (ap / a1) * (ap / a1);
@@ -344,10 +346,7 @@ mod tests {
         assert_eq!(above.valve, 1);
         // The force is continuous across the threshold.
         assert!(rel(below.f_damp, above.f_damp) < 1e-8);
-        let conventional = Params {
-            relief: false,
-            ..p
-        };
+        let conventional = Params { relief: false, ..p };
         assert_eq!(damping(&conventional, &d, 10.0 * v_open).valve, 0);
     }
 
@@ -371,7 +370,11 @@ mod tests {
         let d = Derived::new(&p);
         for v in [-0.5f64, -0.02, 0.01, 0.05, 0.8] {
             let h = 1e-7 * v.abs();
-            let (a, b, o) = (damping(&p, &d, v - h), damping(&p, &d, v + h), damping(&p, &d, v));
+            let (a, b, o) = (
+                damping(&p, &d, v - h),
+                damping(&p, &d, v + h),
+                damping(&p, &d, v),
+            );
             let fd = (b.f_damp - a.f_damp) / (2.0 * h);
             assert!((o.df_damp_dv(&d) - fd).abs() <= 1e-5 * fd.abs().max(1.0));
             let fb = (b.beta - a.beta) / (2.0 * h);
@@ -408,6 +411,10 @@ mod tests {
         // |v| from v_open to 1 on both sides: ∫ fcap·|v| dv / a; inside: ∫ α c |v|³ dv / a.
         let outside = 2.0 * fcap * (1.0 - vo * vo) / 2.0 / a;
         let inside = 2.0 * d.alpha * d.c_p12 * vo.powi(4) / 4.0 / a;
-        assert!(rel(e, outside + inside) < 1e-12, "{e} vs {}", outside + inside);
+        assert!(
+            rel(e, outside + inside) < 1e-12,
+            "{e} vs {}",
+            outside + inside
+        );
     }
 }

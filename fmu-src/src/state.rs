@@ -116,7 +116,8 @@ pub fn decode(b: &[u8]) -> Result<Snapshot, String> {
         ));
     }
     let [code] = r.take();
-    let mode = Mode::from_code(code).ok_or_else(|| format!("serialized state has an unknown state code {code}"))?;
+    let mode = Mode::from_code(code)
+        .ok_or_else(|| format!("serialized state has an unknown state code {code}"))?;
     let x: Vec<f64> = (0..14).map(|_| r.f64()).collect();
     let n = i32::from_le_bytes(r.take());
     let [relief] = r.take();

@@ -52,9 +52,15 @@ mod tests {
 
     #[test]
     fn decodes_the_forms_importers_send() {
-        assert_eq!(file_uri_to_path("file:///tmp/a%20b/resources").as_deref(), Some("/tmp/a b/resources"));
+        assert_eq!(
+            file_uri_to_path("file:///tmp/a%20b/resources").as_deref(),
+            Some("/tmp/a b/resources")
+        );
         assert_eq!(file_uri_to_path("file:/tmp/x").as_deref(), Some("/tmp/x"));
-        assert_eq!(file_uri_to_path("file://localhost/tmp/%C3%A9").as_deref(), Some("/tmp/é"));
+        assert_eq!(
+            file_uri_to_path("file://localhost/tmp/%C3%A9").as_deref(),
+            Some("/tmp/é")
+        );
         assert_eq!(file_uri_to_path("file:///100%25"), Some("/100%".into()));
         assert_eq!(file_uri_to_path("http://x/y"), None);
         assert_eq!(file_uri_to_path("file:///bad%2"), None);

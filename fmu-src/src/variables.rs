@@ -174,7 +174,12 @@ const D: Params = Params {
     x_i: 1.86e-3,
 };
 
-const fn input(vr: Vr, name: &'static str, unit: &'static str, description: &'static str) -> Variable {
+const fn input(
+    vr: Vr,
+    name: &'static str,
+    unit: &'static str,
+    description: &'static str,
+) -> Variable {
     Variable {
         vr,
         name,
@@ -232,7 +237,12 @@ const fn param(
     }
 }
 
-const fn calculated(vr: Vr, name: &'static str, unit: &'static str, description: &'static str) -> Variable {
+const fn calculated(
+    vr: Vr,
+    name: &'static str,
+    unit: &'static str,
+    description: &'static str,
+) -> Variable {
     Variable {
         vr,
         name,
@@ -317,14 +327,32 @@ pub const VARIABLES: &[Variable] = &[
     calculated(P12Limit, "p12_limit", "Pa", "Relief-valve limit (p12)_o = nu*k*X_i/alpha, eq. (15)"),
 ];
 
+const MAX_VR: usize = Vr::P12Limit as usize;
+
+/// Value reference → position in `VARIABLES` (u8::MAX: none), built at compile time.
+const INDEX: [u8; MAX_VR + 1] = {
+    let mut t = [u8::MAX; MAX_VR + 1];
+    let mut i = 0;
+    while i < VARIABLES.len() {
+        t[VARIABLES[i].vr as usize] = i as u8;
+        i += 1;
+    }
+    t
+};
+
 /// The table row of a value reference.
 pub fn lookup(vr: u32) -> Option<&'static Variable> {
-    VARIABLES.iter().find(|v| v.vr() == vr)
+    let i = *INDEX.get(usize::try_from(vr).ok()?)?;
+    VARIABLES.get(usize::from(i))
 }
 
 /// 1-based index of a variable in ModelVariables.
 pub fn index_of(vr: Vr) -> usize {
-    VARIABLES.iter().position(|v| v.vr == vr).map(|i| i + 1).unwrap_or(0)
+    VARIABLES
+        .iter()
+        .position(|v| v.vr == vr)
+        .map(|i| i + 1)
+        .unwrap_or(0)
 }
 
 /// A unit and its SI base-unit exponents (kg, m, s).
@@ -337,26 +365,92 @@ pub struct Unit {
 }
 
 pub const UNITS: &[Unit] = &[
-    Unit { name: "1", kg: 0, m: 0, s: 0 },
-    Unit { name: "J", kg: 1, m: 2, s: -2 },
-    Unit { name: "N", kg: 1, m: 1, s: -2 },
-    Unit { name: "N/m", kg: 1, m: 0, s: -2 },
-    Unit { name: "Pa", kg: 1, m: -1, s: -2 },
-    Unit { name: "W", kg: 1, m: 2, s: -3 },
-    Unit { name: "kg", kg: 1, m: 0, s: 0 },
-    Unit { name: "kg/m3", kg: 1, m: -3, s: 0 },
-    Unit { name: "m", kg: 0, m: 1, s: 0 },
-    Unit { name: "m/s", kg: 0, m: 1, s: -1 },
-    Unit { name: "m2", kg: 0, m: 2, s: 0 },
-    Unit { name: "m3", kg: 0, m: 3, s: 0 },
+    Unit {
+        name: "1",
+        kg: 0,
+        m: 0,
+        s: 0,
+    },
+    Unit {
+        name: "J",
+        kg: 1,
+        m: 2,
+        s: -2,
+    },
+    Unit {
+        name: "N",
+        kg: 1,
+        m: 1,
+        s: -2,
+    },
+    Unit {
+        name: "N/m",
+        kg: 1,
+        m: 0,
+        s: -2,
+    },
+    Unit {
+        name: "Pa",
+        kg: 1,
+        m: -1,
+        s: -2,
+    },
+    Unit {
+        name: "W",
+        kg: 1,
+        m: 2,
+        s: -3,
+    },
+    Unit {
+        name: "kg",
+        kg: 1,
+        m: 0,
+        s: 0,
+    },
+    Unit {
+        name: "kg/m3",
+        kg: 1,
+        m: -3,
+        s: 0,
+    },
+    Unit {
+        name: "m",
+        kg: 0,
+        m: 1,
+        s: 0,
+    },
+    Unit {
+        name: "m/s",
+        kg: 0,
+        m: 1,
+        s: -1,
+    },
+    Unit {
+        name: "m2",
+        kg: 0,
+        m: 2,
+        s: 0,
+    },
+    Unit {
+        name: "m3",
+        kg: 0,
+        m: 3,
+        s: 0,
+    },
 ];
 
 /// Log categories: name and description.
 pub const LOG_CATEGORIES: &[(&str, &str)] = &[
-    ("logStatusWarning", "Messages of calls that return fmi2Warning"),
+    (
+        "logStatusWarning",
+        "Messages of calls that return fmi2Warning",
+    ),
     ("logStatusError", "Messages of calls that return fmi2Error"),
     ("logStatusFatal", "Messages of calls that return fmi2Fatal"),
-    ("logValveEvents", "Each opening and closing of a relief valve"),
+    (
+        "logValveEvents",
+        "Each opening and closing of a relief valve",
+    ),
     ("logCalls", "Every FMI function call"),
     ("logAll", "All of the above"),
 ];
@@ -405,7 +499,11 @@ pub fn interface_text() -> String {
         t.push_str(&format!("{name}={on}\n"));
     }
     for v in VARIABLES {
-        let deps: Vec<String> = v.depends_on.iter().map(|d| (*d as u32).to_string()).collect();
+        let deps: Vec<String> = v
+            .depends_on
+            .iter()
+            .map(|d| (*d as u32).to_string())
+            .collect();
         t.push_str(&format!(
             "{};{};{};{};{};{};{};{}\n",
             v.vr(),
@@ -430,7 +528,14 @@ pub fn guid() -> String {
         h = h.wrapping_mul(0x0000000001000000000000000000013B);
     }
     let hex = format!("{h:032x}");
-    format!("{{{}-{}-{}-{}-{}}}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32])
+    format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &hex[0..8],
+        &hex[8..12],
+        &hex[12..16],
+        &hex[16..20],
+        &hex[20..32]
+    )
 }
 
 #[cfg(test)]
@@ -452,7 +557,11 @@ mod tests {
     fn every_unit_used_is_defined() {
         for v in VARIABLES {
             if let Some(u) = v.unit {
-                assert!(UNITS.iter().any(|d| d.name == u), "{} uses undefined unit {u}", v.name);
+                assert!(
+                    UNITS.iter().any(|d| d.name == u),
+                    "{} uses undefined unit {u}",
+                    v.name
+                );
             }
         }
     }
