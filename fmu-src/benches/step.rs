@@ -211,7 +211,10 @@ fn criterion_dir() -> Option<PathBuf> {
 
 /// The median point estimate (ns) of one benchmark, from criterion's `estimates.json`.
 fn median_ns(id: &str) -> Option<f64> {
-    let path = criterion_dir()?.join("step").join(id).join("new/estimates.json");
+    let path = criterion_dir()?
+        .join("step")
+        .join(id)
+        .join("new/estimates.json");
     let text = std::fs::read_to_string(path).ok()?;
     let at = text.find("\"median\"")?;
     let rest = &text[at..];
@@ -229,7 +232,10 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     if let Some(k) = args.iter().position(|a| a == "--callgrind-loop") {
         let which = args.get(k + 1).map(String::as_str).unwrap_or("fmi");
-        let n: usize = args.get(k + 2).and_then(|x| x.parse().ok()).unwrap_or(100_000);
+        let n: usize = args
+            .get(k + 2)
+            .and_then(|x| x.parse().ok())
+            .unwrap_or(100_000);
         let acc = match which {
             "bare" => run_bare(n, &xs),
             _ => run_fmi(n, &xs),
@@ -253,6 +259,8 @@ fn main() {
                 if r <= GOAL { "met" } else { "NOT met" }
             );
         }
-        _ => println!("BENCH ratio unavailable (criterion estimates not found; run without a filter)"),
+        _ => println!(
+            "BENCH ratio unavailable (criterion estimates not found; run without a filter)"
+        ),
     }
 }

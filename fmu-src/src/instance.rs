@@ -1341,4 +1341,72 @@ mod tests {
         assert_eq!(i.free_fmu_state(h), Status::Ok);
         assert_eq!(i.set_fmu_state(h), Status::Error);
     }
+
+    #[test]
+    fn directional_derivatives_vanish_in_v_rel_while_the_valve_limits() {
+        let (mut i, _) = ready();
+        let mut out = [f64::NAN; 2];
+        assert_eq!(i.set_real(&[1, 2], &[0.0, 0.5]), Status::Ok);
+        let st =
+            i.get_directional_derivative(&[Vr::F as u32, Vr::FDamp as u32], &[2], &[1.0], &mut out);
+        assert_eq!(st, Status::Ok);
+        assert_eq!(out, [0.0, 0.0]);
+        // Closed valve: d(alpha c v|v|)/dv = 2 alpha c |v|, written out from eq. (3), (8).
+        let d = Derived::new(&Params::default());
+        assert_eq!(i.set_real(&[2], &[-0.004]), Status::Ok);
+        assert_eq!(
+            i.get_directional_derivative(&[Vr::FDamp as u32], &[2], &[1.0], &mut out[..1]),
+            Status::Ok
+        );
+        let exact = 2.0 * d.alpha * d.c_p12 * 0.004;
+        assert!((out[0] - exact).abs() <= 1e-12 * exact);
+    }
+
+    #[test]
+    fn interpolated_inputs_integrate_energy_and_follow_their_polynomial() {
+        let (mut i, _) = ready();
+        let p = Params {
+            relief: false,
+            ..Params::default()
+        };
+        let d = Derived::new(&p);
+        assert_eq!(
+            i.set_boolean(&[Vr::Relief as u32], &[false]),
+            Status::Error,
+            "fixed after init"
+        );
+        assert_eq!(i.reset(), Status::Ok);
+        assert_eq!(i.set_boolean(&[Vr::Relief as u32], &[false]), Status::Ok);
+        assert_eq!(i.enter_initialization_mode(), Status::Ok);
+        assert_eq!(i.exit_initialization_mode(), Status::Ok);
+        // v(t) = a t from 0: energy = alpha c a^3 h^4 / 4.
+        let (a, h) = (3.0, 0.05);
+        assert_eq!(i.set_real_input_derivatives(&[2], &[1], &[a]), Status::Ok);
+        assert_eq!(i.do_step(0.0, h), Status::Ok);
+        let e = get(&mut i, Vr::Energy);
+        let exact = d.alpha * d.c_p12 * a.powi(3) * h.powi(4) / 4.0;
+        assert!((e - exact).abs() <= 1e-12 * exact, "{e} vs {exact}");
+        assert!((get(&mut i, Vr::VRel) - a * h).abs() < 1e-15);
+        // d(energy)/dt = lossPower; df_damp/dt = 2 alpha c |v| a.
+        let mut der = [f64::NAN; 2];
+        let st = i.get_real_output_derivatives(
+            &[Vr::Energy as u32, Vr::FDamp as u32],
+            &[1, 1],
+            &mut der,
+        );
+        assert_eq!(st, Status::Ok);
+        let v = a * h;
+        assert!((der[0] - d.alpha * d.c_p12 * v.powi(3)).abs() <= 1e-12 * der[0].abs());
+        assert!((der[1] - 2.0 * d.alpha * d.c_p12 * v * a).abs() <= 1e-12 * der[1].abs());
+    }
+
+    #[test]
+    fn instances_are_independent() {
+        let (mut a, _) = ready();
+        let (mut b, _) = ready();
+        assert_eq!(a.set_real(&[2], &[0.3]), Status::Ok);
+        assert_eq!(a.do_step(0.0, 0.1), Status::Ok);
+        assert_eq!(get(&mut b, Vr::Energy), 0.0);
+        assert_eq!(get(&mut b, Vr::F), 0.0);
+    }
 }
