@@ -218,6 +218,10 @@ def main(argv=None):
     v_held = np.interp(times, inputs["time"], inputs["v_rel"])
     want = expected_series(p, s_held.tolist(), v_held.tolist(), a.interval)
     failures += compare_rows(f"{a.label} vs paper", got, want)
+    valves = sorted({r["valve"] for r in want})
+    print(f"  {a.label}: valve states in the expected rows: {valves}")
+    if p["relief"] and valves != [-1, 0, 1]:
+        failures.append(f"{a.label}: test input does not reach all valve states: {valves}")
 
     if failures:
         print("\n".join(failures), file=sys.stderr)

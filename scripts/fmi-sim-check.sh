@@ -25,7 +25,9 @@ if [ ! -f "$fmu" ]; then
     exit 1
 fi
 
-if ! "$fmisim" --version 2>&1 | grep -q "fmi-sim $version"; then
+# (fmi-sim prints its --version through an error and exits non-zero)
+have=$("$fmisim" --version 2>&1 || true)
+if [[ "$have" != *"fmi-sim $version"* ]]; then
     echo "fmi-sim-check: installing fmi-sim $version into $tools"
     t0=$(date +%s)
     CARGO_TARGET_DIR=$root/target/tools-build \
@@ -39,20 +41,24 @@ trap 'rm -rf "$work"' EXIT
 stop=1.0
 interval=0.001
 
-# A sampled displacement z(t) = 0.03 sin(2π·1.5 t) + 0.004 sin(2π·11 t) with its exact
-# velocity, every 4 ms (both importers interpolate linearly between the samples). The velocity
-# crosses zero repeatedly, so the run passes through the closed and both relief regimes.
+# A sampled displacement with its exact velocity, every 4 ms (both importers interpolate
+# linearly between the samples): up to 0.6 s z(t) = 0.03 sin(2π·1.5 t) + 0.004 sin(2π·11 t),
+# whose velocity crosses zero repeatedly (both relief regimes), then the slow and small
+# z(t) = 0.0008 sin(2π·1.5 t) that keeps the relief valves closed.
 "$python" - "$work/inputs.csv" "$stop" <<'EOF'
 import math, sys
 path, stop = sys.argv[1], float(sys.argv[2])
+w1, w2 = 2 * math.pi * 1.5, 2 * math.pi * 11.0
 with open(path, "w") as fh:
     fh.write("time,s_rel,v_rel\n")
     n = int(round(stop / 0.004))
     for i in range(n + 1):
         t = i * 0.004
-        w1, w2 = 2 * math.pi * 1.5, 2 * math.pi * 11.0
-        s = 0.03 * math.sin(w1 * t) + 0.004 * math.sin(w2 * t)
-        v = 0.03 * w1 * math.cos(w1 * t) + 0.004 * w2 * math.cos(w2 * t)
+        if t < 0.6:
+            s = 0.03 * math.sin(w1 * t) + 0.004 * math.sin(w2 * t)
+            v = 0.03 * w1 * math.cos(w1 * t) + 0.004 * w2 * math.cos(w2 * t)
+        else:
+            s, v = 0.0008 * math.sin(w1 * t), 0.0008 * w1 * math.cos(w1 * t)
         fh.write(f"{t!r},{s!r},{v!r}\n")
 EOF
 

@@ -60,6 +60,9 @@ def sampled_input():
 
 
 def run_libcosim(fmu, s, v, params):
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    log_output_level(CosimLogLevel.WARNING)  # libcosim logs every FMI call at debug level
     from libcosimpy.CosimEnums import CosimExecutionState
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimManipulator import CosimManipulator

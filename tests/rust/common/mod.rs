@@ -58,16 +58,19 @@ pub fn workspace_root() -> PathBuf {
 
 /// Path of the FMU under test.
 ///
-/// `HYDRAULIC_DAMPER_FMU=<path>` tests an FMU that already exists and builds nothing.
-/// Otherwise the FMU is (re)built once per test binary with `cargo run -p build-fmu --release`,
-/// which is incremental and fast when nothing changed. That nested cargo uses its own target
+/// `HYDRAULIC_DAMPER_FMU=<path>` (absolute, or relative to the workspace root) tests an FMU
+/// that already exists and builds nothing.
+/// Otherwise it is `target/fmu/HydraulicDamper.fmu`, (re)built once per test binary with
+/// `cargo run -p build-fmu --release -- --out target/fmu/HydraulicDamper.fmu` when it is missing
+/// or older than any source of the crates it is built from. That nested cargo uses its own target
 /// directory (`target/fmu-build`): the outer `cargo test` holds the lock of `target/` while the
 /// tests run, so sharing it would deadlock.
 pub fn fmu_path() -> &'static Path {
     static FMU: OnceLock<PathBuf> = OnceLock::new();
     FMU.get_or_init(|| {
         if let Some(p) = std::env::var_os("HYDRAULIC_DAMPER_FMU") {
-            let p = PathBuf::from(p);
+            // relative to the workspace root (cargo runs tests in the crate's directory)
+            let p = workspace_root().join(p);
             assert!(
                 p.is_file(),
                 "HYDRAULIC_DAMPER_FMU={} does not name a file",
@@ -77,10 +80,14 @@ pub fn fmu_path() -> &'static Path {
         }
         let root = workspace_root();
         let fmu = root.join("target/fmu/HydraulicDamper.fmu");
+        if is_up_to_date(&root, &fmu) {
+            return fmu;
+        }
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
         let status = Command::new(cargo)
             .current_dir(&root)
-            .args(["run", "-p", "build-fmu", "--release"])
+            .args(["run", "-p", "build-fmu", "--release", "--", "--out"])
+            .arg(&fmu)
             .env("CARGO_TARGET_DIR", root.join("target/fmu-build"))
             .status()
             .expect("could not start `cargo run -p build-fmu --release`");
@@ -96,6 +103,38 @@ pub fn fmu_path() -> &'static Path {
         );
         fmu
     })
+}
+
+/// The FMU exists and is newer than every file it is built from.
+fn is_up_to_date(root: &Path, fmu: &Path) -> bool {
+    fn newest(path: &Path) -> std::time::SystemTime {
+        let Ok(meta) = std::fs::metadata(path) else {
+            return std::time::SystemTime::UNIX_EPOCH;
+        };
+        let own = meta.modified().unwrap_or(std::time::SystemTime::UNIX_EPOCH);
+        if !meta.is_dir() {
+            return own;
+        }
+        std::fs::read_dir(path)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .map(|e| newest(&e.path()))
+            .fold(own, std::cmp::max)
+    }
+    let Ok(built) = std::fs::metadata(fmu).and_then(|m| m.modified()) else {
+        return false;
+    };
+    [
+        "fmu-src",
+        "modelDescription",
+        "build-fmu",
+        "Cargo.toml",
+        "Cargo.lock",
+    ]
+    .iter()
+    .map(|p| newest(&root.join(p)))
+    .all(|t| t <= built)
 }
 
 /// Parameters of the damper; the defaults are those of `docs/interface.md`.
