@@ -445,3 +445,58 @@ fn fmu_state_round_trip_is_bit_identical() {
     sim.terminate();
     other.terminate();
 }
+
+#[test]
+fn variable_step_sizes_accumulate_energy() {
+    let p = Params::default();
+    let mut sim = Sim::new(p);
+    let steps = [
+        (1e-3, 0.01, 0.2),
+        (2.5e-3, -0.02, -0.004),
+        (1e-4, 0.0, 0.7),
+        (0.01, 0.03, -0.3),
+        (3.3e-3, -0.01, 0.008),
+    ];
+    for (h, s, v) in steps {
+        sim.set_inputs(s, v);
+        let mut want = p.outputs(s, v);
+        sim.inst
+            .do_step(sim.time, h, true)
+            .expect("fmi2DoStep failed");
+        sim.time += h;
+        sim.energy += want.loss_power * h;
+        want.energy = sim.energy;
+        assert_outputs(&format!("step of {h} s"), &sim.outputs(), &want);
+    }
+    sim.terminate();
+}
+
+#[test]
+fn out_of_domain_input_is_refused_and_fmu_state_recovers() {
+    let p = Params::default();
+    let mut sim = Sim::new(p);
+    sim.check_step("before the error", 0.02, 0.3);
+    sim.set_inputs(0.02, 0.3);
+    let before = sim.outputs();
+    let state = sim.inst.get_fmu_state().expect("fmi2GetFMUstate failed");
+
+    // eq. (5) needs a positive gas volume V0 + A_R·z
+    let z_bad = -1.01 * p.v0 / p.a_r;
+    assert!(
+        Common::set_real(&mut sim.inst, &[vr::S_REL], &[z_bad]).is_err(),
+        "s_rel = {z_bad} m (gas volume {} m3) must be refused",
+        p.v0 + p.a_r * z_bad
+    );
+
+    // FMI 2.0 §2.1.8: after fmi2Error a formerly stored state can be restored
+    sim.inst
+        .set_fmu_state(&state)
+        .ok()
+        .expect("fmi2SetFMUstate after an error failed");
+    assert_eq!(bits(&sim.outputs()), bits(&before));
+    // z just inside the domain is accepted and follows eq. (5)
+    let z_edge = -0.99 * p.v0 / p.a_r;
+    sim.check_step("after restoring", z_edge, -0.002);
+    sim.check_step("after restoring", 0.0, 0.0);
+    sim.terminate();
+}
