@@ -1,0 +1,468 @@
+"""FMI 2.0 conformance of HydraulicDamper.fmu: checkers, simulation against the paper, variable access.
+
+1. fmpy's validation and fmu-manipulation-toolbox's `fmutool -check` accept the FMU (and both
+   are shown to reject a deliberately broken copy, so these tests can fail).
+2. fmpy.simulate_fmu with a piecewise-constant input table gives the outputs of the paper's
+   equations (written out below, independently of the FMU's code) to 1e-9 relative, in both
+   relief-valve regimes and without relief, for the default and a non-default parameter set; the
+   energy is the sum of lossPower·h over the zero-order-hold steps.
+3. Every declared variable can be set and read exactly as its causality and variability allow
+   (raw calls through fmu_ctypes, so that statuses are seen instead of exceptions).
+"""
+
+import math
+import pathlib
+import subprocess
+import sys
+import zipfile
+
+import fmpy
+import numpy as np
+import pytest
+from fmpy.validation import validate_fmu
+
+import fmu_ctypes as fc
+
+# ---- the interface (docs/interface.md) and the paper's parameter values ----------------------
+
+#: name -> (valueReference, causality, variability, type)
+INTERFACE = {
+    "s_rel": (1, "input", "continuous", "Real"),
+    "v_rel": (2, "input", "continuous", "Real"),
+    "f": (10, "output", "continuous", "Real"),
+    "f_gas": (11, "output", "continuous", "Real"),
+    "f_damp": (12, "output", "continuous", "Real"),
+    "p12": (13, "output", "continuous", "Real"),
+    "p32": (14, "output", "continuous", "Real"),
+    "p30": (15, "output", "continuous", "Real"),
+    "beta": (16, "output", "continuous", "Real"),
+    "valve": (17, "output", "discrete", "Integer"),
+    "lossPower": (18, "output", "continuous", "Real"),
+    "energy": (19, "output", "continuous", "Real"),
+    "rho": (100, "parameter", "fixed", "Real"),
+    "Cd1": (101, "parameter", "fixed", "Real"),
+    "Cd2": (102, "parameter", "fixed", "Real"),
+    "A_P": (103, "parameter", "fixed", "Real"),
+    "A_R": (104, "parameter", "fixed", "Real"),
+    "a1": (105, "parameter", "fixed", "Real"),
+    "a2": (106, "parameter", "fixed", "Real"),
+    "gamma": (107, "parameter", "fixed", "Real"),
+    "V0": (108, "parameter", "fixed", "Real"),
+    "p0": (109, "parameter", "fixed", "Real"),
+    "n": (110, "parameter", "fixed", "Integer"),
+    "relief": (111, "parameter", "fixed", "Boolean"),
+    "nu": (112, "parameter", "fixed", "Real"),
+    "k": (113, "parameter", "fixed", "Real"),
+    "m": (114, "parameter", "fixed", "Real"),
+    "X_i": (115, "parameter", "fixed", "Real"),
+    "lambda": (200, "calculatedParameter", "fixed", "Real"),
+    "alpha": (201, "calculatedParameter", "fixed", "Real"),
+    "p12_limit": (202, "calculatedParameter", "fixed", "Real"),
+}
+VR = {name: row[0] for name, row in INTERFACE.items()}
+
+#: The paper's simulation parameters; n = 2 and nu = 1 from errata 8, k = k_s and m = m_s
+#: from errata 6; relief on (the modified damper).
+PAPER = dict(rho=797.18, Cd1=0.7, Cd2=0.7, A_P=2.513e-3, A_R=3.1416e-4, a1=3.1416e-6,
+             a2=3.1416e-6, gamma=1.4, V0=1.9e-4, p0=13.7e5, n=2, relief=True, nu=1.0,
+             k=16000.0, m=240.0, X_i=1.86e-3)
+
+#: A physically valid parameter set in which every value differs from the paper's.
+CUSTOM = dict(rho=870.0, Cd1=0.62, Cd2=0.81, A_P=3.1e-3, A_R=4.2e-4, a1=2.2e-6, a2=4.5e-6,
+              gamma=1.25, V0=2.4e-4, p0=9.5e5, n=4, relief=True, nu=0.7, k=21000.0, m=310.0,
+              X_i=2.4e-3)
+
+REAL_OUTPUTS = ["f", "f_gas", "f_damp", "p12", "p32", "p30", "beta", "lossPower", "energy"]
+
+
+# ---- the paper's equations, written out independently of the FMU -----------------------------
+
+def sgn(x):
+    return (x > 0) - (x < 0)
+
+
+def paper_parameters(p):
+    """lambda (10), alpha (9), (p12)_o (15) and the valve-opening velocity."""
+    lam = (p["Cd1"] / p["Cd2"]) ** 2 * (p["n"] * p["a1"] / p["a2"]) ** 2 * (p["A_R"] / p["A_P"]) ** 2
+    alpha = p["A_P"] + lam * p["A_R"]
+    p12_o = p["nu"] * p["k"] * p["X_i"] / alpha
+    # |p12| of eq. (3) reaches (p12)_o at this |v_rel|.
+    c3 = p["rho"] / (2 * p["n"] ** 2 * p["Cd1"] ** 2) * (p["A_P"] / p["a1"]) ** 2
+    v_open = math.sqrt(p12_o / c3)
+    return lam, alpha, p12_o, v_open
+
+
+def paper_outputs(p, s, v):
+    """All outputs for displacement z = s and velocity ż = v, from shared/paper.md.
+
+    Eq. (3) and (4) with ż|ż| (errata 1) and C_d2 in (4) (errata 2); relief per eq. (11) with the
+    valve opening when |p12| of eq. (3) reaches (p12)_o; gas column eq. (5), valid while
+    V0 + A_R·z > 0 (errata 5); beta from eq. (13)/(14); k, m per errata 6.
+    """
+    lam, alpha, p12_o, _ = paper_parameters(p)
+    n, rho = p["n"], p["rho"]
+    p12_eq3 = rho / (2 * n**2 * p["Cd1"] ** 2) * (p["A_P"] / p["a1"]) ** 2 * v * abs(v)
+    p32_eq4 = rho / (2 * p["Cd2"] ** 2) * (p["A_R"] / p["a2"]) ** 2 * v * abs(v)
+    two_sqrt_mk = 2 * math.sqrt(p["m"] * p["k"])
+    if p["relief"] and abs(p12_eq3) >= p12_o:
+        valve = sgn(v)
+        p12 = p12_o * sgn(v)
+        p32 = lam * p12                                    # (10)
+        f_damp = alpha * p12_o * sgn(p12)                   # (11)
+        beta = alpha * p12_o / (two_sqrt_mk * abs(v))       # (14), second case
+    else:
+        valve = 0
+        p12, p32 = p12_eq3, p32_eq4
+        f_damp = p12 * p["A_P"] + p32 * p["A_R"]            # (2) without the gas term, = alpha·p12 (8)
+        beta = alpha / two_sqrt_mk * rho / (2 * n**2 * p["Cd1"] ** 2) * (p["A_P"] / p["a1"]) ** 2 * abs(v)  # (13)
+    vol = p["V0"] + p["A_R"] * s
+    assert vol > 0, "eq. (5) is defined only while V0 + A_R*z > 0"
+    p30 = -(vol ** p["gamma"] - p["V0"] ** p["gamma"]) / vol ** p["gamma"] * p["p0"]   # (5)
+    f_gas = -p30 * p["A_R"]                                  # (7)
+    return dict(f=f_gas + f_damp, f_gas=f_gas, f_damp=f_damp, p12=p12, p32=p32, p30=p30,
+                beta=beta, valve=valve, lossPower=f_damp * v)
+
+
+def assert_close(actual, expected, what, scale=0.0, rel=1e-9):
+    """|actual − expected| ≤ rel·max(|expected|, scale); scale covers sums that cancel."""
+    tol = rel * max(abs(expected), scale)
+    assert math.isfinite(actual) and abs(actual - expected) <= tol, (
+        f"{what}: FMU {actual!r}, paper {expected!r} (tolerance {tol:.3g})")
+
+
+def test_paper_functions_reproduce_the_papers_consistency_relations():
+    """Guards the reference itself: eq. (4)/(3) is the constant lambda of eq. (10), and the
+    closed-valve damping force of eq. (2) equals alpha·p12 of eqs. (8), (9)."""
+    for p in (PAPER, CUSTOM):
+        lam, alpha, p12_o, v_open = paper_parameters(p)
+        o = paper_outputs(dict(p, relief=False), 0.0, 0.3 * v_open)
+        assert o["p32"] / o["p12"] == pytest.approx(lam, rel=1e-13)
+        assert o["f_damp"] == pytest.approx(alpha * o["p12"], rel=1e-13)
+        assert o["beta"] == pytest.approx(o["f_damp"] / (2 * math.sqrt(p["m"] * p["k"]) * 0.3 * v_open), rel=1e-13)
+    # The relief valve of the default damper opens at about 9.5 mm/s.
+    assert paper_parameters(PAPER)[3] == pytest.approx(9.5e-3, rel=0.01)
+
+
+# ---- 1. checkers ------------------------------------------------------------------------------
+
+def fmutool_path():
+    p = pathlib.Path(sys.executable).parent / "fmutool"
+    if not p.exists():
+        pytest.fail(f"fmutool not found next to {sys.executable} (fmu-manipulation-toolbox in requirements.txt)")
+    return p
+
+
+def run_fmutool_check(fmu):
+    r = subprocess.run([str(fmutool_path()), "-input", str(fmu), "-check"],
+                       capture_output=True, text=True, timeout=120)
+    return r.returncode, r.stdout + r.stderr
+
+
+@pytest.fixture(scope="module")
+def broken_fmu(hd_fmu_path, tmp_path_factory):
+    """A copy of the FMU whose modelDescription.xml declares an invalid causality."""
+    d = tmp_path_factory.mktemp("broken")
+    src = d / "src"
+    with zipfile.ZipFile(hd_fmu_path) as z:
+        z.extractall(src)
+    md = src / "modelDescription.xml"
+    text = md.read_text()
+    assert 'causality="input"' in text
+    md.write_text(text.replace('causality="input"', 'causality="inlet"', 1))
+    out = d / "broken.fmu"
+    with zipfile.ZipFile(out, "w") as z:
+        for f in sorted(src.rglob("*")):
+            if f.is_file():
+                z.write(f, f.relative_to(src).as_posix())
+    return out
+
+
+def test_fmpy_validation_reports_no_problems(hd_fmu_path):
+    problems = validate_fmu(str(hd_fmu_path))
+    assert problems == [], "\n".join(problems)
+
+
+def test_fmpy_validation_detects_a_broken_model_description(broken_fmu):
+    problems = validate_fmu(str(broken_fmu))
+    assert any("causality" in p for p in problems), problems
+
+
+def test_fmutool_check_passes(hd_fmu_path):
+    rc, out = run_fmutool_check(hd_fmu_path)
+    assert rc == 0, out
+    lines = out.splitlines()
+    assert not [l for l in lines if l.startswith(("ERROR", "WARNING", "FATAL"))], out
+    assert "compliant with FMI-2.0" in out, out
+    assert "No semantic error" in out, out
+
+
+def test_fmutool_check_fails_on_a_broken_model_description(broken_fmu):
+    rc, out = run_fmutool_check(broken_fmu)
+    assert rc != 0, out
+    assert any(l.startswith("ERROR") and "causality" in l for l in out.splitlines()), out
+    assert "compliant with FMI-2.0" not in out
+
+
+def test_model_description_declares_the_documented_interface(hd_model_description):
+    md = hd_model_description
+    assert md.fmiVersion == "2.0"
+    assert md.coSimulation is not None and md.coSimulation.modelIdentifier == "HydraulicDamper"
+    assert md.modelExchange is None
+    got = {v.name: (v.valueReference, v.causality, v.variability, v.type) for v in md.modelVariables}
+    assert got == INTERFACE
+    starts = {v.name: v.start for v in md.modelVariables if v.causality == "parameter"}
+    for name, value in PAPER.items():
+        declared = starts[name]
+        if isinstance(value, bool):
+            assert declared in ("true", "1", True), (name, declared)
+        else:
+            assert float(declared) == value, (name, declared, value)
+    for v in md.modelVariables:
+        if v.causality == "input":
+            assert float(v.start) == 0.0
+        if v.causality in ("output", "calculatedParameter"):
+            assert v.start is None, f"{v.name} has causality {v.causality} and must not declare a start"
+
+
+# ---- 2. simulation with fmpy against the paper -----------------------------------------------
+
+H = 1.0 / 1024          # output interval = communication step (binary-exact)
+STEPS_PER_SEGMENT = 4
+T_SEG = STEPS_PER_SEGMENT * H
+
+
+def segments_for(p):
+    """(s_rel, v_rel) pairs held for T_SEG each: velocities on both sides of the valve opening
+    (fractions and multiples of the valve-opening velocity), both signs, zero; displacements in
+    compression and extension."""
+    v_open = paper_parameters(p)[3]
+    factors = [0.0, 0.2, -0.2, 0.9, -0.9, 0.99, -0.99, 1.01, -1.01, 1.5, -1.5, 8.0, -8.0, 60.0, -60.0]
+    displacements = [0.0, 0.012, -0.03, 0.1, -0.25, 0.3, -0.004]
+    return [(displacements[i % len(displacements)], f * v_open) for i, f in enumerate(factors)]
+
+
+def input_table(segments):
+    rows = []
+    for i, (s, v) in enumerate(segments):
+        rows.append((i * T_SEG, s, v))
+        rows.append(((i + 1) * T_SEG, s, v))
+    return np.array(rows, dtype=[("time", np.float64), ("s_rel", np.float64), ("v_rel", np.float64)])
+
+
+@pytest.mark.parametrize("relief", [True, False], ids=["relief", "conventional"])
+@pytest.mark.parametrize("pset", ["paper", "custom"])
+def test_simulate_fmu_matches_the_paper(hd_fmu_path, pset, relief):
+    p = dict(PAPER if pset == "paper" else CUSTOM, relief=relief)
+    start_values = {} if (pset == "paper" and relief) else {k: v for k, v in p.items()}
+    segs = segments_for(p)
+    stop = len(segs) * T_SEG
+    outputs = ["s_rel", "v_rel", "valve", "lambda", "alpha", "p12_limit"] + REAL_OUTPUTS
+    res = fmpy.simulate_fmu(str(hd_fmu_path), start_time=0.0, stop_time=stop, output_interval=H,
+                            step_size=H, input=input_table(segs), output=outputs,
+                            start_values=start_values)
+    n_rows = len(segs) * STEPS_PER_SEGMENT + 1
+    assert len(res) == n_rows
+    assert np.array_equal(res["time"], np.arange(n_rows) * H)
+
+    lam, alpha, p12_o, _ = paper_parameters(p)
+    assert_close(res["lambda"][0], lam, "lambda")
+    assert_close(res["alpha"][0], alpha, "alpha")
+    assert_close(res["p12_limit"][0], p12_o, "p12_limit")
+
+    regimes = set()
+    energy = 0.0
+    for i in range(n_rows):
+        # fmpy sets the inputs at the start of each step and records after it: row i > 0 shows
+        # the outputs for the inputs held over step i−1, i.e. segment (i−1)//4.
+        s, v = segs[0] if i == 0 else segs[(i - 1) // STEPS_PER_SEGMENT]
+        assert res["s_rel"][i] == s and res["v_rel"][i] == v, (i, res["s_rel"][i], res["v_rel"][i], s, v)
+        exp = paper_outputs(p, s, v)
+        where = f"{pset}, relief={relief}, t={res['time'][i]}, s_rel={s}, v_rel={v}"
+        for name in ("f_gas", "f_damp", "p12", "p32", "p30", "beta", "lossPower"):
+            assert_close(res[name][i], exp[name], f"{name} ({where})")
+        assert_close(res["f"][i], exp["f"], f"f ({where})", scale=abs(exp["f_gas"]) + abs(exp["f_damp"]))
+        assert res["valve"][i] == exp["valve"], where
+        if i > 0:
+            energy += exp["lossPower"] * H      # zero-order hold over step i−1
+        assert_close(res["energy"][i], energy, f"energy ({where})")
+        regimes.add((exp["valve"], v != 0))
+    # The input really covers both regimes (and no relief at all when relief=false).
+    if relief:
+        assert {(0, True), (1, True), (-1, True)} <= regimes
+    else:
+        assert {r[0] for r in regimes} == {0}
+
+
+def test_energy_sums_loss_power_over_variable_steps(new_slave):
+    """Zero-order hold with steps of different sizes: energy = Σ lossPower(v_k)·h_k."""
+    sl = new_slave().initialize()
+    t, energy = 0.0, 0.0
+    v_open = paper_parameters(PAPER)[3]
+    for h, v in [(1e-3, 0.5 * v_open), (2.5e-3, -3 * v_open), (0.125, 1.2 * v_open), (0.0, 40 * v_open),
+                 (7e-4, -0.7 * v_open)]:
+        assert sl.set_real([VR["v_rel"]], [v]) == fc.OK
+        st, (loss,) = sl.get_real([VR["lossPower"]])
+        assert st == fc.OK
+        assert_close(loss, paper_outputs(PAPER, 0.0, v)["lossPower"], "lossPower")
+        assert sl.do_step(t, h) == fc.OK, sl.log
+        t += h
+        energy += paper_outputs(PAPER, 0.0, v)["lossPower"] * h
+        st, (e,) = sl.get_real([VR["energy"]])
+        assert st == fc.OK
+        assert_close(e, energy, f"energy after t={t}")
+    assert energy > 0, "dissipation is positive"
+
+
+def test_outputs_are_direct_feedthrough_at_the_same_communication_point(new_slave):
+    sl = new_slave().initialize()
+    for s, v in [(0.05, 0.004), (-0.1, -0.3)]:
+        assert sl.set_real([VR["s_rel"], VR["v_rel"]], [s, v]) == fc.OK
+        st, vals = sl.get_real([VR[n] for n in REAL_OUTPUTS if n != "energy"])
+        assert st == fc.OK
+        exp = paper_outputs(PAPER, s, v)
+        for name, x in zip([n for n in REAL_OUTPUTS if n != "energy"], vals):
+            assert_close(x, exp[name], name, scale=abs(exp["f_gas"]) + abs(exp["f_damp"]))
+
+
+# ---- 3. variable access as the causality allows ----------------------------------------------
+
+def variables(md, causality=None):
+    return [v for v in md.modelVariables if causality is None or v.causality == causality]
+
+
+SETTERS = {"Real": "set_real", "Integer": "set_integer", "Boolean": "set_boolean"}
+GETTERS = {"Real": "get_real", "Integer": "get_integer", "Boolean": "get_boolean"}
+
+
+def other_value(v):
+    """A valid value different from the start, for each settable variable."""
+    if v.causality == "input":
+        return {"s_rel": 0.0375, "v_rel": -0.0123}[v.name]
+    value = CUSTOM[v.name] if v.name != "relief" else False
+    return value
+
+
+def get1(sl, v):
+    st, vals = getattr(sl, GETTERS[v.type])([v.valueReference])
+    return st, vals[0]
+
+
+def set1(sl, v, x):
+    return getattr(sl, SETTERS[v.type])([v.valueReference], [x])
+
+
+def last_error(sl):
+    errs = sl.messages(status=fc.ERROR)
+    assert errs, f"an fmi2Error must be logged; log: {sl.log}"
+    return errs[-1]
+
+
+STATES = ["Instantiated", "InitializationMode", "StepComplete"]
+
+
+@pytest.mark.parametrize("state", STATES)
+def test_inputs_are_settable_before_during_and_after_initialization(new_slave, hd_model_description, state):
+    for v in variables(hd_model_description, "input"):
+        sl = new_slave().goto(state)
+        x = other_value(v)
+        assert set1(sl, v, x) == fc.OK, sl.log
+        if state == "Instantiated":
+            assert sl.setup() == fc.OK and sl.enter_init() == fc.OK
+        assert get1(sl, v) == (fc.OK, x)
+        # the outputs follow the new input at once (direct feedthrough)
+        st, (f,) = sl.get_real([VR["f"]])
+        inputs = {"s_rel": 0.0, "v_rel": 0.0, v.name: x}
+        exp = paper_outputs(PAPER, inputs["s_rel"], inputs["v_rel"])
+        assert st == fc.OK
+        assert_close(f, exp["f"], "f", scale=abs(exp["f_gas"]) + abs(exp["f_damp"]))
+
+
+@pytest.mark.parametrize("state", ["Instantiated", "InitializationMode"])
+def test_parameters_are_settable_before_initialization_ends(new_slave, hd_model_description, state):
+    params = variables(hd_model_description, "parameter")
+    sl = new_slave().goto(state)
+    for v in params:
+        assert set1(sl, v, other_value(v)) == fc.OK, sl.log
+    if state == "Instantiated":
+        assert sl.setup() == fc.OK and sl.enter_init() == fc.OK
+    assert sl.exit_init() == fc.OK, sl.log
+    for v in params:
+        st, x = get1(sl, v)
+        assert st == fc.OK
+        assert x == other_value(v) or (v.type == "Boolean" and bool(x) == other_value(v)), (v.name, x)
+    lam, alpha, p12_o, _ = paper_parameters(dict(CUSTOM, relief=False))
+    st, got = sl.get_real([VR["lambda"], VR["alpha"], VR["p12_limit"]])
+    assert st == fc.OK
+    for x, e, name in zip(got, (lam, alpha, p12_o), ("lambda", "alpha", "p12_limit")):
+        assert_close(x, e, name)
+
+
+@pytest.mark.parametrize("state", ["StepComplete", "Terminated"])
+def test_parameters_are_refused_after_initialization(new_slave, hd_model_description, state):
+    for v in variables(hd_model_description, "parameter"):
+        sl = new_slave().goto(state)
+        st, before = get1(sl, v)
+        assert st == fc.OK
+        assert set1(sl, v, other_value(v)) == fc.ERROR, f"setting parameter {v.name} in {state} must be refused"
+        msg = last_error(sl)
+        assert f"fmi2Set{v.type}" in msg, msg
+        if state == "StepComplete":  # (in Terminated no setter is allowed at all)
+            assert v.name in msg, msg
+        assert get1(sl, v) == (fc.OK, before), f"{v.name} changed although the set was refused"
+
+
+@pytest.mark.parametrize("state", STATES)
+def test_outputs_and_calculated_parameters_are_never_settable(new_slave, hd_model_description, state):
+    for v in variables(hd_model_description, "output") + variables(hd_model_description, "calculatedParameter"):
+        sl = new_slave().goto(state)
+        before = get1(sl, v) if state != "Instantiated" else None
+        value = {"Real": 1.25, "Integer": 1}[v.type]
+        assert set1(sl, v, value) == fc.ERROR, f"{v.causality} {v.name} must not be settable in {state}"
+        msg = last_error(sl)
+        assert f"fmi2Set{v.type}" in msg and v.name in msg, msg
+        if before is not None:
+            assert get1(sl, v) == before
+
+
+@pytest.mark.parametrize("state", ["InitializationMode", "StepComplete", "Terminated"])
+def test_every_variable_is_readable_after_initialization(new_slave, hd_model_description, state):
+    sl = new_slave().goto(state)
+    md = hd_model_description
+    for ty in ("Real", "Integer", "Boolean"):
+        vs = [v for v in md.modelVariables if v.type == ty]
+        st, vals = getattr(sl, GETTERS[ty])([v.valueReference for v in vs])
+        assert st == fc.OK, sl.log
+        for v, x in zip(vs, vals):
+            assert math.isfinite(x), (v.name, x)
+            if v.causality == "parameter":
+                assert x == PAPER[v.name], (v.name, x)
+            if v.causality == "input":
+                assert x == 0.0
+            if v.causality == "output":
+                assert x == 0, f"{v.name} at s_rel = v_rel = 0 and no step taken must be 0, got {x}"
+        # one at a time gives the same values
+        for v, x in zip(vs, vals):
+            assert get1(sl, v) == (fc.OK, x)
+
+
+def test_getters_and_setters_of_the_wrong_type_are_refused(new_slave, hd_model_description):
+    for v in hd_model_description.modelVariables:
+        for ty in ("Real", "Integer", "Boolean"):
+            if ty == v.type:
+                continue
+            sl = new_slave().goto("StepComplete")
+            st, _ = getattr(sl, GETTERS[ty])([v.valueReference])
+            assert st == fc.ERROR, f"fmi2Get{ty} on {v.type} variable {v.name} must fail"
+            msg = last_error(sl)
+            assert f"fmi2Get{ty}" in msg and str(v.valueReference) in msg, msg
+            if v.causality in ("input", "parameter"):
+                sl = new_slave().goto("InitializationMode")
+                assert set1(sl, type("V", (), {"type": ty, "valueReference": v.valueReference})(),
+                            {"Real": 0.5, "Integer": 1, "Boolean": True}[ty]) == fc.ERROR, \
+                    f"fmi2Set{ty} on {v.type} variable {v.name} must fail"
+                assert f"fmi2Set{ty}" in last_error(sl)
+        # there are no String variables
+        sl = new_slave().goto("StepComplete")
+        assert sl.get_string([v.valueReference])[0] == fc.ERROR
+        sl = new_slave().goto("InitializationMode")
+        assert sl.set_string([v.valueReference], ["x"]) == fc.ERROR
