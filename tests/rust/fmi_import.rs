@@ -500,3 +500,61 @@ fn out_of_domain_input_is_refused_and_fmu_state_recovers() {
     sim.check_step("after restoring", 0.0, 0.0);
     sim.terminate();
 }
+
+#[test]
+fn directional_derivatives_match_paper() {
+    let p = Params::default();
+    let mut sim = Sim::new(p);
+    let md = sim._import.model_description();
+    assert_eq!(
+        md.co_simulation
+            .as_ref()
+            .unwrap()
+            .provides_directional_derivative,
+        Some(true)
+    );
+    // d p12_raw / d v = rho/(2 n² Cd1²)(A_P/a1)² · 2|v|
+    let n = f64::from(p.n);
+    let c = p.rho / (2.0 * n * n * p.cd1 * p.cd1) * (p.a_p / p.a1).powi(2);
+    for (s, v) in CLOSED.iter().chain(OPEN.iter()) {
+        sim.set_inputs(*s, *v);
+        let open = p.p12_raw(*v).abs() >= p.p12_limit();
+        let dp12_dv = if open { 0.0 } else { 2.0 * c * v.abs() };
+        // f_gas = p0·A_R·(1 − (V0/V)^γ), V = V0 + A_R·z
+        let vol = p.v0 + p.a_r * s;
+        let dfgas_ds =
+            p.p0 * p.a_r * p.gamma * p.v0.powf(p.gamma) * vol.powf(-p.gamma - 1.0) * p.a_r;
+        // the fmi crate wants as many knowns as unknowns: query the outputs two at a time
+        for (unknowns, ds, dv) in [
+            (
+                [vr::F, vr::F_GAS],
+                [dfgas_ds, dfgas_ds],
+                [p.alpha() * dp12_dv, 0.0],
+            ),
+            (
+                [vr::F_DAMP, vr::P12],
+                [0.0, 0.0],
+                [p.alpha() * dp12_dv, dp12_dv],
+            ),
+        ] {
+            for (seed, want) in [([1.0, 0.0], ds), ([0.0, 1.0], dv)] {
+                let mut got = [0.0; 2];
+                Common::get_directional_derivative(
+                    &sim.inst,
+                    &unknowns,
+                    &[vr::S_REL, vr::V_REL],
+                    &seed,
+                    &mut got,
+                )
+                .expect("fmi2GetDirectionalDerivative failed");
+                for (u, (g, w)) in unknowns.iter().zip(got.iter().zip(want)) {
+                    assert!(
+                        close(*g, w),
+                        "({s}, {v}), seed {seed:?}: d(vr {u}) = {g:e}, expected {w:e}"
+                    );
+                }
+            }
+        }
+    }
+    sim.terminate();
+}
