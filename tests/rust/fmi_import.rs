@@ -319,9 +319,13 @@ fn defaults_apply_when_nothing_is_set() {
 }
 
 #[test]
-fn reset_restarts_from_zero_energy() {
-    let p = Params::default();
-    let mut sim = Sim::new(p);
+fn reset_restores_defaults_and_zero_energy() {
+    let mut sim = Sim::new(Params {
+        n: 4,
+        relief: false,
+        rho: 900.0,
+        ..Params::default()
+    });
     sim.check_step("before reset", 0.02, 0.4);
     assert!(sim.outputs().energy > 0.0);
 
@@ -329,11 +333,12 @@ fn reset_restarts_from_zero_energy() {
     Common::setup_experiment(&mut sim.inst, None, 0.0, None).expect("fmi2SetupExperiment failed");
     Common::enter_initialization_mode(&mut sim.inst).expect("fmi2EnterInitializationMode failed");
     Common::exit_initialization_mode(&mut sim.inst).expect("fmi2ExitInitializationMode failed");
+    // after fmi2Reset all variables have their start values again
     sim.time = 0.0;
     sim.energy = 0.0;
-    // after fmi2Reset all variables have their default values again
     sim.params = Params::default();
     sim.check_step("after reset", -0.02, -0.4);
+    sim.check_step("after reset", 0.01, 0.002);
     sim.terminate();
 }
 
