@@ -303,6 +303,11 @@ class Slave:
         vrs, vals = list(vrs), [v.encode() for v in vals]
         return self.lib.fmi2SetString(self.c, _arr(fmi2ValueReference, vrs), len(vrs), _arr(fmi2String, vals))
 
+    def set_real_input_derivatives(self, vrs, orders, vals):
+        vrs, orders, vals = list(vrs), list(orders), list(vals)
+        return self.lib.fmi2SetRealInputDerivatives(self.c, _arr(fmi2ValueReference, vrs), len(vrs),
+                                                    _arr(fmi2Integer, orders), _arr(fmi2Real, vals))
+
     def get_status(self, kind):
         v = fmi2Status(-1)
         return self.lib.fmi2GetStatus(self.c, kind, ctypes.byref(v)), v.value

@@ -298,7 +298,7 @@ def test_energy_sums_loss_power_over_variable_steps(new_slave):
     sl = new_slave().initialize()
     t, energy = 0.0, 0.0
     v_open = paper_parameters(PAPER)[3]
-    for h, v in [(1e-3, 0.5 * v_open), (2.5e-3, -3 * v_open), (0.125, 1.2 * v_open), (0.0, 40 * v_open),
+    for h, v in [(1e-3, 0.5 * v_open), (2.5e-3, -3 * v_open), (0.125, 1.2 * v_open), (0.03, 40 * v_open),
                  (7e-4, -0.7 * v_open)]:
         assert sl.set_real([VR["v_rel"]], [v]) == fc.OK
         st, (loss,) = sl.get_real([VR["lossPower"]])
@@ -466,3 +466,35 @@ def test_getters_and_setters_of_the_wrong_type_are_refused(new_slave, hd_model_d
         assert sl.get_string([v.valueReference])[0] == fc.ERROR
         sl = new_slave().goto("InitializationMode")
         assert sl.set_string([v.valueReference], ["x"]) == fc.ERROR
+
+
+def test_energy_with_interpolated_inputs_is_the_integral_of_the_loss_power(new_slave):
+    """canInterpolateInputs: with dv_rel/dt given by fmi2SetRealInputDerivatives the FMU integrates
+    the loss power along the linear velocity of each step, across the valve kinks and v = 0.
+    (fmpy 0.3.32's set_input_derivatives=True fails in fmpy itself for two inputs, so the master
+    loop is written here.)"""
+    from scipy.integrate import quad
+
+    p = PAPER
+    v_open = paper_parameters(p)[3]
+    n_steps = 64
+    T = n_steps * H
+    v_a, v_b = -3.0 * v_open, 4.0 * v_open
+    slope = (v_b - v_a) / T
+    v_of_t = lambda t: v_a + slope * t
+    loss = lambda t: paper_outputs(p, 0.0, v_of_t(t))["lossPower"]
+    kinks = [(x - v_a) / slope for x in (-v_open, 0.0, v_open)]
+    sl = new_slave().initialize(stop=T)
+    energy = 0.0
+    for i in range(n_steps):
+        t = i * H
+        assert sl.set_real([VR["v_rel"]], [v_of_t(t)]) == fc.OK
+        assert sl.set_real_input_derivatives([VR["v_rel"]], [1], [slope]) == fc.OK
+        assert sl.do_step(t, H) == fc.OK, sl.log
+        pts = [k for k in kinks if t < k < t + H]
+        piece, _ = quad(loss, t, t + H, points=pts or None, epsabs=0.0, epsrel=1e-13, limit=200)
+        energy += piece
+        st, (e,) = sl.get_real([VR["energy"]])
+        assert st == fc.OK
+        assert_close(e, energy, f"energy at t={t + H}")
+    assert any(0 < k < T for k in kinks)

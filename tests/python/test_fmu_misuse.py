@@ -763,3 +763,20 @@ def test_status_kinds_that_do_not_apply_are_not_ok(new_slave):
     assert sl.get_boolean_status(fc.LAST_SUCCESSFUL_TIME)[0] in (DISCARD, ERROR)
     sl = new_slave().initialize()
     assert sl.get_status(99)[0] in (DISCARD, ERROR)
+
+
+# ---- through fmpy ---------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("start_values", [{"Cd1": 1.5}, {"gamma": 0.5}, {"n": 0}, {"rho": float("nan")},
+                                          {"A_R": 3e-3}, {"s_rel": -1.0}])
+def test_fmpy_simulation_with_an_invalid_start_value_fails_cleanly(hd_fmu_path, start_values):
+    """The importer sees the refusal (fmpy raises on fmi2Error) instead of NaN results.
+
+    (No `logger=` here: fmpy would install it in its process-wide native logger proxy.)
+    """
+    import fmpy
+    from fmpy.fmi1 import FMICallException
+
+    with pytest.raises(FMICallException) as e:
+        fmpy.simulate_fmu(str(hd_fmu_path), stop_time=0.01, output_interval=1e-3, start_values=start_values)
+    assert e.value.status == ERROR
