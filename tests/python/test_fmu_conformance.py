@@ -498,3 +498,27 @@ def test_energy_with_interpolated_inputs_is_the_integral_of_the_loss_power(new_s
         assert st == fc.OK
         assert_close(e, energy, f"energy at t={t + H}")
     assert any(0 < k < T for k in kinks)
+
+
+def test_parameter_changes_in_initialization_mode_reach_the_outputs_at_once(new_slave, hd_model_description):
+    """Outputs read in InitializationMode follow every parameter set before them (no stale values)."""
+    sl = new_slave().goto("InitializationMode")
+    p = dict(PAPER)
+    s, v = 0.05, 0.012  # the default relief valve is open at this velocity
+    assert sl.set_real([VR["s_rel"], VR["v_rel"]], [s, v]) == fc.OK
+    names = [n for n in REAL_OUTPUTS if n != "energy"]
+    seen = set()
+    by_name = {x.name: x for x in hd_model_description.modelVariables}
+    for name in ["rho", "n", "relief", "Cd1", "V0", "gamma", "nu", "A_R", "k", "relief", "a1", "m", "p0"]:
+        x = other_value(by_name[name]) if not (name == "relief" and p["relief"] is False) else True
+        assert set1(sl, by_name[name], x) == fc.OK, sl.log
+        p[name] = x
+        st, vals = sl.get_real([VR[n] for n in names])
+        assert st == fc.OK, sl.log
+        exp = paper_outputs(p, s, v)
+        for n_, got in zip(names, vals):
+            assert_close(got, exp[n_], f"{n_} after setting {name}", scale=abs(exp["f_gas"]) + abs(exp["f_damp"]))
+        assert sl.get_integer([VR["valve"]]) == (fc.OK, [exp["valve"]])
+        seen.add(exp["valve"])
+    assert seen == {0, 1}, "both valve states occur along the way"
+    assert sl.exit_init() == fc.OK
