@@ -351,20 +351,39 @@ pub fn check_params(p: &Params) -> Result<Derived, String> {
         ));
     }
     let d = Derived::new(p);
-    for (name, x) in [
-        ("lambda", d.lambda),
-        ("alpha", d.alpha),
-        ("p12_limit", d.p12_limit),
+    let lambda_from = format!(
+        "Cd1 = {}, Cd2 = {}, n = {}, a1 = {} m2, a2 = {} m2, A_R = {} m2, A_P = {} m2",
+        p.cd1, p.cd2, p.n, p.a1, p.a2, p.a_r, p.a_p
+    );
+    let c_from = format!(
+        "rho = {} kg/m3, n = {}, Cd1 = {}, A_P = {} m2, a1 = {} m2",
+        p.rho, p.n, p.cd1, p.a_p, p.a1
+    );
+    let limit_from = format!(
+        "nu = {}, k = {} N/m, X_i = {} m, alpha = {} m2",
+        p.nu, p.k, p.x_i, d.alpha
+    );
+    let mk_from = format!("m = {} kg, k = {} N/m", p.m, p.k);
+    let open_from = format!("{limit_from}, {c_from}");
+    for (name, x, from) in [
+        ("lambda", d.lambda, &lambda_from),
+        ("alpha", d.alpha, &lambda_from),
+        ("p12_limit", d.p12_limit, &limit_from),
         (
             "the orifice coefficient rho/(2 n^2 Cd1^2)*(A_P/a1)^2",
             d.c_p12,
+            &c_from,
         ),
-        ("2*sqrt(m*k)", d.two_sqrt_mk),
-        ("the valve-opening velocity", d.v_open),
+        ("2*sqrt(m*k)", d.two_sqrt_mk, &mk_from),
+        (
+            "the valve-opening velocity sqrt(p12_limit/c)",
+            d.v_open,
+            &open_from,
+        ),
     ] {
         if !(x.is_finite() && x > 0.0) {
             return Err(format!(
-                "the parameters give {name} = {x}, which must be finite and > 0; choose parameters of physical magnitude"
+                "the parameters {from} give {name} = {x}, which must be finite and > 0 (it under- or overflows); choose parameters of physical magnitude"
             ));
         }
     }

@@ -149,12 +149,15 @@ impl DampOut {
     pub fn df_damp_dv(&self, d: &Derived) -> f64 {
         d.alpha * self.dp12_dv
     }
-    /// ∂β/∂ż = (ż·∂f_d/∂ż − f_d)/(2√(mk)·ż²); 0 at ż = 0 (β = α·c·|ż|/(2√(mk)) has a kink there).
+    /// ∂β/∂ż in closed form: α·c·sgn(ż)/(2√(mk)) with the valve closed (β = α·c·|ż|/(2√(mk))),
+    /// −f_d/(2√(mk)·ż²) with it open (β = α·p12_limit/(2√(mk)·|ż|)); 0 at ż = 0, the kink.
     pub fn dbeta_dv(&self, d: &Derived, v: f64) -> f64 {
         if v == 0.0 {
             0.0
+        } else if self.valve != 0 {
+            -(self.f_damp / v) / v / d.two_sqrt_mk
         } else {
-            (v * self.df_damp_dv(d) - self.f_damp) / (d.two_sqrt_mk * v * v)
+            d.alpha * d.c_p12 * sgn(v) / d.two_sqrt_mk
         }
     }
     /// ∂(f_d·ż)/∂ż = f_d + ż·∂f_d/∂ż.
@@ -348,6 +351,27 @@ mod tests {
         assert!(rel(below.f_damp, above.f_damp) < 1e-8);
         let conventional = Params { relief: false, ..p };
         assert_eq!(damping(&conventional, &d, 10.0 * v_open).valve, 0);
+    }
+
+    #[test]
+    fn tiny_velocities_give_finite_outputs_and_derivatives() {
+        let p = Params::default();
+        let d = Derived::new(&p);
+        for v in [5e-324, -1e-300, 1e-170, 1e-150] {
+            let o = damping(&p, &d, v);
+            for x in [
+                o.p12,
+                o.f_damp,
+                o.beta,
+                o.loss_power,
+                o.dbeta_dv(&d, v),
+                o.dloss_dv(&d, v),
+            ] {
+                assert!(x.is_finite(), "v = {v}: {o:?}");
+            }
+            let slope = d.alpha * d.c_p12 / d.two_sqrt_mk;
+            assert!((o.dbeta_dv(&d, v) - slope * v.signum()).abs() <= 1e-12 * slope);
+        }
     }
 
     #[test]
