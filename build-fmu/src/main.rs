@@ -97,7 +97,8 @@ fn run() -> Result<PathBuf, String> {
     }
     let lib = lib_target.join("release").join(library_file_name());
     let binary = fs::read(&lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
-    let xml = model_description::render_xml().map_err(|e| format!("rendering modelDescription.xml: {e}"))?;
+    let xml = model_description::render_xml()
+        .map_err(|e| format!("rendering modelDescription.xml: {e}"))?;
     let html = model_description::render_html();
 
     let out = opts
@@ -106,9 +107,11 @@ fn run() -> Result<PathBuf, String> {
     if let Some(dir) = out.parent() {
         fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     }
-    let file = fs::File::create(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let file =
+        fs::File::create(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut zip = zip::ZipWriter::new(file);
-    let opt = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let opt = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
     let so = format!(
         "binaries/{}/{MODEL_IDENTIFIER}{}",
         platform_dir()?,
@@ -119,8 +122,10 @@ fn run() -> Result<PathBuf, String> {
         (so.as_str(), binary.as_slice()),
         ("documentation/index.html", html.as_bytes()),
     ] {
-        zip.start_file(name, opt).map_err(|e| format!("zip {name}: {e}"))?;
-        zip.write_all(bytes).map_err(|e| format!("zip {name}: {e}"))?;
+        zip.start_file(name, opt)
+            .map_err(|e| format!("zip {name}: {e}"))?;
+        zip.write_all(bytes)
+            .map_err(|e| format!("zip {name}: {e}"))?;
     }
     zip.finish().map_err(|e| format!("zip: {e}"))?;
     Ok(out)

@@ -450,7 +450,8 @@ mod tests {
 
     #[test]
     fn readme_shows_the_current_interface_table() {
-        let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md")).unwrap();
+        let readme =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md")).unwrap();
         let table = interface_table_markdown();
         assert!(
             readme.contains(&table),
