@@ -429,8 +429,8 @@ fn check_v(p: &Params, d: &Derived, v: f64) -> Result<DampOut, String> {
             o.beta,
             o.loss_power,
             o.dp12_dv,
-            o.dbeta_dv(d, v),
-            o.dloss_dv(d, v),
+            o.dbeta_dv,
+            o.dloss_dv,
         ]
         .iter()
         .all(|x| x.is_finite());
@@ -640,19 +640,17 @@ impl Instance {
 
     /// ∂(unknown)/∂(s_rel) and ∂(unknown)/∂(v_rel) of a Real output.
     fn partials(&mut self, v: &Variable) -> Res<(f64, f64)> {
-        let d = self.derived()?;
         let o = self.outputs()?;
         let p = self.model.params;
-        let vel = self.model.v_rel;
         Ok(match v.vr {
-            Vr::F => (o.gas.df_gas_ds(&p), o.damp.df_damp_dv(&d)),
+            Vr::F => (o.gas.df_gas_ds(&p), o.damp.df_damp_dv),
             Vr::FGas => (o.gas.df_gas_ds(&p), 0.0),
-            Vr::FDamp => (0.0, o.damp.df_damp_dv(&d)),
+            Vr::FDamp => (0.0, o.damp.df_damp_dv),
             Vr::P12 => (0.0, o.damp.dp12_dv),
-            Vr::P32 => (0.0, o.damp.dp32_dv(&d)),
+            Vr::P32 => (0.0, o.damp.dp32_dv),
             Vr::P30 => (o.gas.dp30_ds, 0.0),
-            Vr::Beta => (0.0, o.damp.dbeta_dv(&d, vel)),
-            Vr::LossPower => (0.0, o.damp.dloss_dv(&d, vel)),
+            Vr::Beta => (0.0, o.damp.dbeta_dv),
+            Vr::LossPower => (0.0, o.damp.dloss_dv),
             _ => (0.0, 0.0),
         })
     }
@@ -823,10 +821,15 @@ impl Instance {
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Status {
         self.run_status(Func::GetBoolean, |me| {
-            for &vr in vrs {
-                Self::variable(vr, Type::Boolean)?;
+            for (o, &vr) in out.iter_mut().zip(vrs) {
+                let v = Self::variable(vr, Type::Boolean)?;
+                let p = &me.model.params;
+                *o = if v.vr == Vr::ReliefSplit {
+                    p.relief_split
+                } else {
+                    p.relief
+                };
             }
-            out.fill(me.model.params.relief);
             Ok(Status::Ok)
         })
     }
@@ -945,7 +948,11 @@ impl Instance {
             for (&vr, &x) in vrs.iter().zip(vals) {
                 let v = Self::variable(vr, Type::Boolean)?;
                 me.check_settable(v)?;
-                c.params.relief = x;
+                if v.vr == Vr::ReliefSplit {
+                    c.params.relief_split = x;
+                } else {
+                    c.params.relief = x;
+                }
             }
             me.commit(c)
         })

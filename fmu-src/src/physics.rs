@@ -19,6 +19,9 @@ pub struct Params {
     pub p0: f64,
     pub n: i32,
     pub relief: bool,
+    /// Errata 7's physically split form: the relief valves bypass the piston only, so the foot
+    /// orifice keeps p32 = λ·p12 of eq. (3) while p12 is capped (false: the paper's form, eq. 11).
+    pub relief_split: bool,
     pub nu: f64,
     pub k: f64,
     pub m: f64,
@@ -40,6 +43,7 @@ impl Default for Params {
             p0: 13.7e5,
             n: 2,
             relief: true,
+            relief_split: false,
             nu: 1.0,
             k: 16000.0,
             m: 240.0,
@@ -83,7 +87,7 @@ impl Derived {
     }
 }
 
-/// The part of the outputs that depends on the velocity ż only.
+/// The part of the outputs that depends on the velocity ż only, with its ż-derivatives.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DampOut {
     pub p12: f64,
@@ -92,8 +96,11 @@ pub struct DampOut {
     pub beta: f64,
     pub valve: i32,
     pub loss_power: f64,
-    /// ∂(p12)/∂ż; the other velocity derivatives follow from it.
     pub dp12_dv: f64,
+    pub dp32_dv: f64,
+    pub df_damp_dv: f64,
+    pub dbeta_dv: f64,
+    pub dloss_dv: f64,
 }
 
 /// The part of the outputs that depends on the displacement z only.
@@ -115,54 +122,68 @@ fn sgn(x: f64) -> f64 {
     }
 }
 
-/// Orifice damping with the relief valves, eqs. (3), (4), (8), (10)–(12).
-/// The valve opens when |p12| from eq. (3) reaches the limit (≥).
-pub fn damping(p: &Params, d: &Derived, v: f64) -> DampOut {
-    let raw = d.c_p12 * v * v.abs();
-    let open = p.relief && raw.abs() >= d.p12_limit;
-    let (p12, dp12_dv, valve) = if open {
-        (d.p12_limit * sgn(v), 0.0, sgn(v) as i32)
-    } else {
-        (raw, 2.0 * d.c_p12 * v.abs(), 0)
-    };
-    let f_damp = d.alpha * p12;
-    let beta = if v == 0.0 {
-        0.0
-    } else {
-        f_damp / (d.two_sqrt_mk * v)
-    };
-    DampOut {
-        p12,
-        p32: d.lambda * p12,
-        f_damp,
-        beta,
-        valve,
-        loss_power: f_damp * v,
-        dp12_dv,
+/// Is the relief valve open at velocity `v`? It opens when |p12| of eq. (3) reaches the limit (≥).
+pub fn valve_open(p: &Params, d: &Derived, v: f64) -> bool {
+    p.relief && d.c_p12 * v * v >= d.p12_limit
+}
+
+/// The damping force on a branch of eq. (11) as `q·c·ż|ż| + C·sgn(ż)`: returns (q, C).
+/// Closed valve: (α, 0); open, the paper's form: (0, α·p12_limit); open, split form:
+/// (A_R·λ, A_P·p12_limit), since the foot orifice still carries the rod's flow.
+fn branch(p: &Params, d: &Derived, open: bool) -> (f64, f64) {
+    match (open, p.relief_split) {
+        (false, _) => (d.alpha, 0.0),
+        (true, false) => (0.0, d.alpha * d.p12_limit),
+        (true, true) => (p.a_r * d.lambda, p.a_p * d.p12_limit),
     }
 }
 
-impl DampOut {
-    pub fn dp32_dv(&self, d: &Derived) -> f64 {
-        d.lambda * self.dp12_dv
-    }
-    pub fn df_damp_dv(&self, d: &Derived) -> f64 {
-        d.alpha * self.dp12_dv
-    }
-    /// ∂β/∂ż in closed form: α·c·sgn(ż)/(2√(mk)) with the valve closed (β = α·c·|ż|/(2√(mk))),
-    /// −f_d/(2√(mk)·ż²) with it open (β = α·p12_limit/(2√(mk)·|ż|)); 0 at ż = 0, the kink.
-    pub fn dbeta_dv(&self, d: &Derived, v: f64) -> f64 {
-        if v == 0.0 {
-            0.0
-        } else if self.valve != 0 {
-            -(self.f_damp / v) / v / d.two_sqrt_mk
-        } else {
-            d.alpha * d.c_p12 * sgn(v) / d.two_sqrt_mk
-        }
-    }
-    /// ∂(f_d·ż)/∂ż = f_d + ż·∂f_d/∂ż.
-    pub fn dloss_dv(&self, d: &Derived, v: f64) -> f64 {
-        self.f_damp + v * self.df_damp_dv(d)
+fn damping_force(p: &Params, d: &Derived, v: f64, open: bool) -> f64 {
+    let (q, cap) = branch(p, d, open);
+    q * d.c_p12 * v * v.abs() + cap * sgn(v)
+}
+
+/// Orifice damping with the relief valves, eqs. (3), (4), (8), (10)–(12), and its derivatives
+/// in ż (closed forms, so that they stay finite for any finite ż).
+pub fn damping(p: &Params, d: &Derived, v: f64) -> DampOut {
+    let raw = d.c_p12 * v * v.abs();
+    let draw = 2.0 * d.c_p12 * v.abs();
+    let open = valve_open(p, d, v);
+    let (p12, dp12_dv) = if open {
+        (d.p12_limit * sgn(v), 0.0)
+    } else {
+        (raw, draw)
+    };
+    let (p32, dp32_dv) = if open && p.relief_split {
+        (d.lambda * raw, d.lambda * draw)
+    } else {
+        (d.lambda * p12, d.lambda * dp12_dv)
+    };
+    let (q, cap) = branch(p, d, open);
+    let f_damp = q * raw + cap * sgn(v);
+    let df_damp_dv = q * draw;
+    let k = d.two_sqrt_mk;
+    // β = f_d/(K·ż) = q·c·|ż|/K + C/(K·|ż|).
+    let (beta, dbeta_dv) = if v == 0.0 {
+        (0.0, 0.0)
+    } else {
+        (
+            f_damp / (k * v),
+            q * d.c_p12 * sgn(v) / k - (cap * sgn(v) / v) / v / k,
+        )
+    };
+    DampOut {
+        p12,
+        p32,
+        f_damp,
+        beta,
+        valve: if open { sgn(v) as i32 } else { 0 },
+        loss_power: f_damp * v,
+        dp12_dv,
+        dp32_dv,
+        df_damp_dv,
+        dbeta_dv,
+        dloss_dv: f_damp + v * df_damp_dv,
     }
 }
 
@@ -252,16 +273,11 @@ pub fn dissipated_energy(p: &Params, d: &Derived, v0: f64, v1: f64, v2: f64, h: 
         let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
         // The branch (valve open or closed) is the one at the middle of the piece.
         let v_mid = v0 + v1 * mid + 0.5 * v2 * mid * mid;
-        let open = p.relief && d.c_p12 * v_mid * v_mid >= d.p12_limit;
+        let open = valve_open(p, d, v_mid);
         for (x, wt) in X.iter().zip(W) {
             let t = mid + half * x;
             let v = v0 + v1 * t + 0.5 * v2 * t * t;
-            let p12 = if open {
-                d.p12_limit * sgn(v)
-            } else {
-                d.c_p12 * v * v.abs()
-            };
-            total += wt * half * d.alpha * p12 * v;
+            total += wt * half * damping_force(p, d, v, open) * v;
         }
     }
     total
@@ -354,6 +370,57 @@ mod tests {
     }
 
     #[test]
+    fn split_relief_caps_only_the_piston_term_errata_7() {
+        let p = Params {
+            relief_split: true,
+            ..Params::default()
+        };
+        let d = Derived::new(&p);
+        let (lambda, _, limit, c) = paper();
+        for v in [-0.4f64, 0.05, 0.3] {
+            let o = damping(&p, &d, v);
+            // eq. (2) without the gas term: A_P·p12 (capped) + A_R·p32 (foot orifice, eq. 4).
+            let p32 = lambda * c * v * v.abs();
+            let f = 2.513e-3 * limit * v.signum() + 3.1416e-4 * p32;
+            assert_eq!(o.valve, v.signum() as i32);
+            assert!(rel(o.p12, limit * v.signum()) < 1e-12);
+            assert!(rel(o.p32, p32) < 1e-12);
+            assert!(rel(o.f_damp, f) < 1e-12, "{} vs {f}", o.f_damp);
+            let h = 1e-7 * v.abs();
+            let (a, b) = (damping(&p, &d, v - h), damping(&p, &d, v + h));
+            for (an, num) in [
+                (o.df_damp_dv, (b.f_damp - a.f_damp) / (2.0 * h)),
+                (o.dp32_dv, (b.p32 - a.p32) / (2.0 * h)),
+                (o.dbeta_dv, (b.beta - a.beta) / (2.0 * h)),
+                (o.dloss_dv, (b.loss_power - a.loss_power) / (2.0 * h)),
+            ] {
+                assert!(
+                    (an - num).abs() <= 1e-5 * num.abs().max(1e-3),
+                    "{an} vs {num}"
+                );
+            }
+        }
+        // Below the threshold both forms are the conventional damper.
+        let closed = damping(&p, &d, 0.005);
+        let paper_form = damping(&Params::default(), &d, 0.005);
+        assert_eq!(closed.f_damp, paper_form.f_damp);
+        // Energy over a ramp through the open band, against the closed-form integral.
+        let (v0, a, h) = (0.2, -4.0, 0.1); // from 0.2 down to -0.2 m/s
+        let e = dissipated_energy(&p, &d, v0, a, 0.0, h);
+        let vo = d.v_open;
+        let cap = 2.513e-3 * d.p12_limit;
+        let foot = 3.1416e-4 * d.lambda * d.c_p12;
+        let outside =
+            2.0 * (cap * (0.04 - vo * vo) / 2.0 + foot * (0.2f64.powi(4) - vo.powi(4)) / 4.0);
+        let inside = 2.0 * d.alpha * d.c_p12 * vo.powi(4) / 4.0;
+        assert!(
+            rel(e, (outside + inside) / 4.0) < 1e-12,
+            "{e} vs {}",
+            (outside + inside) / 4.0
+        );
+    }
+
+    #[test]
     fn tiny_velocities_give_finite_outputs_and_derivatives() {
         let p = Params::default();
         let d = Derived::new(&p);
@@ -364,13 +431,13 @@ mod tests {
                 o.f_damp,
                 o.beta,
                 o.loss_power,
-                o.dbeta_dv(&d, v),
-                o.dloss_dv(&d, v),
+                o.dbeta_dv,
+                o.dloss_dv,
             ] {
                 assert!(x.is_finite(), "v = {v}: {o:?}");
             }
             let slope = d.alpha * d.c_p12 / d.two_sqrt_mk;
-            assert!((o.dbeta_dv(&d, v) - slope * v.signum()).abs() <= 1e-12 * slope);
+            assert!((o.dbeta_dv - slope * v.signum()).abs() <= 1e-12 * slope);
         }
     }
 
@@ -400,11 +467,11 @@ mod tests {
                 damping(&p, &d, v),
             );
             let fd = (b.f_damp - a.f_damp) / (2.0 * h);
-            assert!((o.df_damp_dv(&d) - fd).abs() <= 1e-5 * fd.abs().max(1.0));
+            assert!((o.df_damp_dv - fd).abs() <= 1e-5 * fd.abs().max(1.0));
             let fb = (b.beta - a.beta) / (2.0 * h);
-            assert!((o.dbeta_dv(&d, v) - fb).abs() <= 1e-5 * fb.abs().max(1e-3));
+            assert!((o.dbeta_dv - fb).abs() <= 1e-5 * fb.abs().max(1e-3));
             let fl = (b.loss_power - a.loss_power) / (2.0 * h);
-            assert!((o.dloss_dv(&d, v) - fl).abs() <= 1e-5 * fl.abs().max(1.0));
+            assert!((o.dloss_dv - fl).abs() <= 1e-5 * fl.abs().max(1.0));
         }
         for s in [-0.2, 0.0, 0.1] {
             let h = 1e-6;

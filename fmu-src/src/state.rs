@@ -46,7 +46,7 @@ pub fn encode(s: &Snapshot) -> Vec<u8> {
         b.extend_from_slice(&x.to_le_bytes());
     }
     b.extend_from_slice(&m.params.n.to_le_bytes());
-    b.push(u8::from(m.params.relief));
+    b.push(u8::from(m.params.relief) | (u8::from(m.params.relief_split) << 1));
     for x in [
         m.s_rel,
         m.v_rel,
@@ -133,7 +133,8 @@ pub fn decode(b: &[u8]) -> Result<Snapshot, String> {
         v0: x[8],
         p0: x[9],
         n,
-        relief: relief != 0,
+        relief: relief & 1 != 0,
+        relief_split: relief & 2 != 0,
         nu: x[10],
         k: x[11],
         m: x[12],
@@ -142,7 +143,7 @@ pub fn decode(b: &[u8]) -> Result<Snapshot, String> {
     let y: Vec<f64> = (0..10).map(|_| r.f64()).collect();
     let [has_stop] = r.take();
     let valve = i32::from_le_bytes(r.take());
-    if relief > 1 || has_stop > 1 || !(-1..=1).contains(&valve) {
+    if relief > 3 || has_stop > 1 || !(-1..=1).contains(&valve) {
         return Err("serialized state has flag fields out of range".into());
     }
     if let Some(bad) = y.iter().find(|v| !v.is_finite()) {

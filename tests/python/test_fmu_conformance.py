@@ -51,6 +51,7 @@ INTERFACE = {
     "p0": (109, "parameter", "fixed", "Real"),
     "n": (110, "parameter", "fixed", "Integer"),
     "relief": (111, "parameter", "fixed", "Boolean"),
+    "reliefSplit": (116, "parameter", "fixed", "Boolean"),
     "nu": (112, "parameter", "fixed", "Real"),
     "k": (113, "parameter", "fixed", "Real"),
     "m": (114, "parameter", "fixed", "Real"),
@@ -65,7 +66,7 @@ VR = {name: row[0] for name, row in INTERFACE.items()}
 #: from errata 6; relief on (the modified damper).
 PAPER = dict(rho=797.18, Cd1=0.7, Cd2=0.7, A_P=2.513e-3, A_R=3.1416e-4, a1=3.1416e-6,
              a2=3.1416e-6, gamma=1.4, V0=1.9e-4, p0=13.7e5, n=2, relief=True, nu=1.0,
-             k=16000.0, m=240.0, X_i=1.86e-3)
+             k=16000.0, m=240.0, X_i=1.86e-3, reliefSplit=False)
 
 #: A physically valid parameter set in which every value differs from the paper's.
 CUSTOM = dict(rho=870.0, Cd1=0.62, Cd2=0.81, A_P=3.1e-3, A_R=4.2e-4, a1=2.2e-6, a2=4.5e-6,
@@ -104,7 +105,15 @@ def paper_outputs(p, s, v):
     p12_eq3 = rho / (2 * n**2 * p["Cd1"] ** 2) * (p["A_P"] / p["a1"]) ** 2 * v * abs(v)
     p32_eq4 = rho / (2 * p["Cd2"] ** 2) * (p["A_R"] / p["a2"]) ** 2 * v * abs(v)
     two_sqrt_mk = 2 * math.sqrt(p["m"] * p["k"])
-    if p["relief"] and abs(p12_eq3) >= p12_o:
+    if p["relief"] and abs(p12_eq3) >= p12_o and p.get("reliefSplit"):
+        # Errata 7's split form: the relief valves bypass the piston only; the foot orifice
+        # still carries the rod's flow, eq. (4), and f_d follows eq. (2) without the gas term.
+        valve = sgn(v)
+        p12 = p12_o * sgn(v)
+        p32 = p32_eq4
+        f_damp = p12 * p["A_P"] + p32 * p["A_R"]
+        beta = f_damp / (two_sqrt_mk * v)                   # (12)
+    elif p["relief"] and abs(p12_eq3) >= p12_o:
         valve = sgn(v)
         p12 = p12_o * sgn(v)
         p32 = lam * p12                                    # (10)
@@ -214,7 +223,7 @@ def test_model_description_declares_the_documented_interface(hd_model_descriptio
     for name, value in PAPER.items():
         declared = starts[name]
         if isinstance(value, bool):
-            assert declared in ("true", "1", True), (name, declared)
+            assert declared in (("true", "1", True) if value else ("false", "0", False)), (name, declared)
         else:
             assert float(declared) == value, (name, declared, value)
     for v in md.modelVariables:
@@ -249,11 +258,11 @@ def input_table(segments):
     return np.array(rows, dtype=[("time", np.float64), ("s_rel", np.float64), ("v_rel", np.float64)])
 
 
-@pytest.mark.parametrize("relief", [True, False], ids=["relief", "conventional"])
+@pytest.mark.parametrize("relief", [True, False, "split"], ids=["relief", "conventional", "split"])
 @pytest.mark.parametrize("pset", ["paper", "custom"])
 def test_simulate_fmu_matches_the_paper(hd_fmu_path, pset, relief):
-    p = dict(PAPER if pset == "paper" else CUSTOM, relief=relief)
-    start_values = {} if (pset == "paper" and relief) else {k: v for k, v in p.items()}
+    p = dict(PAPER if pset == "paper" else CUSTOM, relief=bool(relief), reliefSplit=relief == "split")
+    start_values = {} if (pset == "paper" and relief is True) else {k: v for k, v in p.items()}
     segs = segments_for(p)
     stop = len(segs) * T_SEG
     outputs = ["s_rel", "v_rel", "valve", "lambda", "alpha", "p12_limit"] + REAL_OUTPUTS
@@ -338,7 +347,9 @@ def other_value(v):
     """A valid value different from the start, for each settable variable."""
     if v.causality == "input":
         return {"s_rel": 0.0375, "v_rel": -0.0123}[v.name]
-    value = CUSTOM[v.name] if v.name != "relief" else False
+    if v.type == "Boolean":
+        return not PAPER[v.name]
+    value = CUSTOM[v.name]
     return value
 
 
