@@ -259,11 +259,40 @@ impl Default for Model {
     }
 }
 
-/// The outputs for the current inputs, with their partial derivatives.
+/// The outputs for the current inputs.
 #[derive(Debug, Clone, Copy)]
 struct Outputs {
     gas: GasOut,
     damp: DampOut,
+}
+
+/// The outputs of the last validated inputs, keyed by the inputs' bit patterns: the outputs
+/// are recomputed lazily, only when an input changes.
+#[derive(Debug, Clone, Copy, Default)]
+struct Cache {
+    gas_at: Option<u64>,
+    gas: GasOut,
+    damp_at: Option<u64>,
+    damp: DampOut,
+}
+
+impl Cache {
+    #[inline]
+    fn gas_for(&mut self, p: &Params, s: f64) -> Result<&GasOut, String> {
+        if self.gas_at != Some(s.to_bits()) {
+            self.gas = gas_checked(p, s).ok_or_else(|| gas_error(p, s))?;
+            self.gas_at = Some(s.to_bits());
+        }
+        Ok(&self.gas)
+    }
+    #[inline]
+    fn damp_for(&mut self, p: &Params, d: &Derived, v: f64) -> Result<&DampOut, String> {
+        if self.damp_at != Some(v.to_bits()) {
+            self.damp = damp_checked(p, d, v).ok_or_else(|| damp_error(p, d, v))?;
+            self.damp_at = Some(v.to_bits());
+        }
+        Ok(&self.damp)
+    }
 }
 
 pub struct Instance {
@@ -275,8 +304,7 @@ pub struct Instance {
     resource_location: Option<String>,
     /// Lazily derived from the parameters; cleared when a parameter changes.
     derived: Option<Derived>,
-    gas_cache: Option<(f64, GasOut)>,
-    damp_cache: Option<(f64, DampOut)>,
+    cache: Cache,
     /// FMU states owned by this instance; the handle given out is index + 1.
     states: Vec<Option<Snapshot>>,
 }
@@ -402,45 +430,50 @@ fn v_bound(p: &Params, d: &Derived) -> f64 {
     }
 }
 
-fn check_s(p: &Params, s: f64) -> Result<GasOut, String> {
+/// The gas outputs for `s`, or `None` when `s` is outside the domain of eq. (5) or they overflow.
+#[inline]
+fn gas_checked(p: &Params, s: f64) -> Option<GasOut> {
     let vol = physics::gas_volume(p, s);
-    let s_min = -p.v0 / p.a_r;
-    if !s.is_finite() || vol.is_nan() || vol <= 0.0 {
-        return Err(format!(
-            "input s_rel = {s} m gives the gas volume V0 + A_R*s_rel = {vol} m3, which must be > 0; allowed range s_rel > -V0/A_R = {s_min} m"
-        ));
+    // `vol > 0` is false for NaN too.
+    if !(s.is_finite() && vol > 0.0) {
+        return None;
     }
     let g = physics::gas(p, s);
-    if !(g.p30.is_finite() && g.f_gas.is_finite() && g.dp30_ds.is_finite()) {
-        return Err(format!(
-            "input s_rel = {s} m compresses the gas to V = {vol} m3 where its pressure overflows; allowed range s_rel > -V0/A_R = {s_min} m with a finite gas pressure"
-        ));
-    }
-    Ok(g)
+    // x·0 is 0 for finite x and NaN otherwise: one comparison checks them all.
+    ((g.p30 + g.f_gas + g.dp30_ds) * 0.0 == 0.0).then_some(g)
 }
 
-fn check_v(p: &Params, d: &Derived, v: f64) -> Result<DampOut, String> {
-    let o = physics::damping(p, d, v);
-    let ok = v.is_finite()
-        && [
-            o.p12,
-            o.p32,
-            o.f_damp,
-            o.beta,
-            o.loss_power,
-            o.dp12_dv,
-            o.dbeta_dv,
-            o.dloss_dv,
-        ]
-        .iter()
-        .all(|x| x.is_finite());
-    if !ok {
-        return Err(format!(
-            "input v_rel = {v} m/s makes the damping outputs overflow; allowed range |v_rel| < {:e} m/s",
-            v_bound(p, d)
-        ));
+/// Why `s` was refused (the cold path).
+#[cold]
+fn gas_error(p: &Params, s: f64) -> String {
+    let vol = physics::gas_volume(p, s);
+    let s_min = -p.v0 / p.a_r;
+    if s.is_finite() && vol > 0.0 {
+        format!(
+            "input s_rel = {s} m compresses the gas to V = {vol} m3 where its pressure overflows; allowed range s_rel > -V0/A_R = {s_min} m with a finite gas pressure"
+        )
+    } else {
+        format!(
+            "input s_rel = {s} m gives the gas volume V0 + A_R*s_rel = {vol} m3, which must be > 0; allowed range s_rel > -V0/A_R = {s_min} m"
+        )
     }
-    Ok(o)
+}
+
+/// The damping outputs for `v`, or `None` when they overflow.
+#[inline]
+fn damp_checked(p: &Params, d: &Derived, v: f64) -> Option<DampOut> {
+    let o = physics::damping(p, d, v);
+    let z = (v + o.p12 + o.p32 + o.f_damp + o.beta + o.loss_power + o.dp12_dv + o.dp32_dv) * 0.0
+        + (o.df_damp_dv + o.dbeta_dv + o.dloss_dv) * 0.0;
+    (z == 0.0).then_some(o)
+}
+
+#[cold]
+fn damp_error(p: &Params, d: &Derived, v: f64) -> String {
+    format!(
+        "input v_rel = {v} m/s makes the damping outputs overflow; allowed range |v_rel| < {:e} m/s",
+        v_bound(p, d)
+    )
 }
 
 impl Instance {
@@ -462,8 +495,7 @@ impl Instance {
             model: Model::default(),
             resource_location,
             derived: None,
-            gas_cache: None,
-            damp_cache: None,
+            cache: Cache::default(),
             states: Vec::new(),
         }
     }
@@ -550,34 +582,41 @@ impl Instance {
         Ok(d)
     }
 
-    fn outputs(&mut self) -> Res<Outputs> {
-        let d = self.derived()?;
-        let p = self.model.params;
-        let (s, v) = (self.model.s_rel, self.model.v_rel);
-        let gas = match self.gas_cache {
-            Some((key, g)) if key.to_bits() == s.to_bits() => g,
-            _ => {
-                let g = check_s(&p, s).map_err(Failure::error)?;
-                self.gas_cache = Some((s, g));
-                g
-            }
+    /// Makes `self.cache` hold the outputs of the current inputs (validating them), and logs a
+    /// valve change. Cheap when the inputs did not change.
+    #[inline]
+    fn ensure_outputs(&mut self) -> Res<()> {
+        let Some(d) = self.derived.as_ref() else {
+            self.derived()?;
+            return self.ensure_outputs();
         };
-        let damp = match self.damp_cache {
-            Some((key, o)) if key.to_bits() == v.to_bits() => o,
-            _ => {
-                let o = check_v(&p, &d, v).map_err(Failure::error)?;
-                self.damp_cache = Some((v, o));
-                o
-            }
-        };
-        if damp.valve != self.model.valve {
-            self.log_valve(self.model.valve, damp.valve, damp.p12, &d);
-            self.model.valve = damp.valve;
+        let p = &self.model.params;
+        self.cache
+            .gas_for(p, self.model.s_rel)
+            .map_err(Failure::error)?;
+        let valve = self
+            .cache
+            .damp_for(p, d, self.model.v_rel)
+            .map_err(Failure::error)?
+            .valve;
+        if valve != self.model.valve {
+            self.valve_changed(valve);
         }
-        Ok(Outputs { gas, damp })
+        Ok(())
+    }
+
+    #[inline(never)]
+    fn valve_changed(&mut self, valve: i32) {
+        if let Some(d) = self.derived {
+            self.log_valve(self.model.valve, valve, self.cache.damp.p12, &d);
+        }
+        self.model.valve = valve;
     }
 
     fn log_valve(&self, old: i32, new: i32, p12: f64, d: &Derived) {
+        if self.log_mask & Category::ValveEvents.bit() == 0 || self.logger.is_none() {
+            return;
+        }
         let which = |x: i32| if x > 0 { "rebound" } else { "compression" };
         let t = self.model.time;
         let v = self.model.v_rel;
@@ -623,16 +662,17 @@ impl Instance {
                 if v.vr == Vr::Energy {
                     return Ok(self.model.energy);
                 }
-                let o = self.outputs()?;
+                self.ensure_outputs()?;
+                let (g, o) = (&self.cache.gas, &self.cache.damp);
                 match v.vr {
-                    Vr::F => o.gas.f_gas + o.damp.f_damp,
-                    Vr::FGas => o.gas.f_gas,
-                    Vr::FDamp => o.damp.f_damp,
-                    Vr::P12 => o.damp.p12,
-                    Vr::P32 => o.damp.p32,
-                    Vr::P30 => o.gas.p30,
-                    Vr::Beta => o.damp.beta,
-                    _ => o.damp.loss_power,
+                    Vr::F => g.f_gas + o.f_damp,
+                    Vr::FGas => g.f_gas,
+                    Vr::FDamp => o.f_damp,
+                    Vr::P12 => o.p12,
+                    Vr::P32 => o.p32,
+                    Vr::P30 => g.p30,
+                    Vr::Beta => o.beta,
+                    _ => o.loss_power,
                 }
             }
         })
@@ -640,7 +680,11 @@ impl Instance {
 
     /// ∂(unknown)/∂(s_rel) and ∂(unknown)/∂(v_rel) of a Real output.
     fn partials(&mut self, v: &Variable) -> Res<(f64, f64)> {
-        let o = self.outputs()?;
+        self.ensure_outputs()?;
+        let o = Outputs {
+            gas: self.cache.gas,
+            damp: self.cache.damp,
+        };
         let p = self.model.params;
         Ok(match v.vr {
             Vr::F => (o.gas.df_gas_ds(&p), o.damp.df_damp_dv),
@@ -741,7 +785,7 @@ impl Instance {
     pub fn exit_initialization_mode(&mut self) -> Status {
         self.run_status(Func::ExitInitializationMode, |me| {
             me.derived()?;
-            me.outputs()?;
+            me.ensure_outputs()?;
             me.mode = Mode::StepComplete;
             Ok(Status::Ok)
         })
@@ -770,8 +814,7 @@ impl Instance {
 
     fn clear_caches(&mut self) {
         self.derived = None;
-        self.gas_cache = None;
-        self.damp_cache = None;
+        self.cache = Cache::default();
     }
 
     // ---- getters and setters --------------------------------------------------------------
@@ -811,7 +854,10 @@ impl Instance {
                 let v = Self::variable(vr, Type::Integer)?;
                 vals.push(match v.vr {
                     Vr::N => me.model.params.n,
-                    _ => me.outputs()?.damp.valve,
+                    _ => {
+                        me.ensure_outputs()?;
+                        me.cache.damp.valve
+                    }
                 });
             }
             out.copy_from_slice(&vals);
@@ -875,19 +921,17 @@ impl Instance {
     fn commit(&mut self, candidate: Model) -> Res<Status> {
         let params_changed = candidate.params != self.model.params;
         if self.mode == Mode::StepComplete {
-            // Parameters are fixed here, so the derived values and caches stay valid.
-            let d = self.derived()?;
-            let (p, s, v) = (&candidate.params, candidate.s_rel, candidate.v_rel);
-            let gas = match self.gas_cache {
-                Some((key, g)) if key.to_bits() == s.to_bits() => g,
-                _ => check_s(p, s).map_err(Failure::error)?,
-            };
-            let damp = match self.damp_cache {
-                Some((key, o)) if key.to_bits() == v.to_bits() => o,
-                _ => check_v(p, &d, v).map_err(Failure::error)?,
-            };
-            self.gas_cache = Some((s, gas));
-            self.damp_cache = Some((v, damp));
+            // Parameters are fixed here, so the derived values stay valid.
+            self.derived()?;
+            if let Some(d) = &self.derived {
+                let p = &candidate.params;
+                self.cache
+                    .gas_for(p, candidate.s_rel)
+                    .map_err(Failure::error)?;
+                self.cache
+                    .damp_for(p, d, candidate.v_rel)
+                    .map_err(Failure::error)?;
+            }
         }
         self.model = candidate;
         if params_changed {
@@ -896,8 +940,34 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// The hot path of fmi2SetReal: inputs only, after initialization. `None` sends the call to
+    /// the general path (other variables or states, or a value to reject with its message).
+    fn set_inputs_fast(&mut self, vrs: &[u32], vals: &[f64]) -> Option<()> {
+        if self.mode != Mode::StepComplete || vrs.len() > 2 {
+            return None;
+        }
+        let (mut s, mut v) = (self.model.s_rel, self.model.v_rel);
+        for (&vr, &x) in vrs.iter().zip(vals) {
+            match vr {
+                1 => s = x,
+                2 => v = x,
+                _ => return None,
+            }
+        }
+        let d = self.derived.as_ref()?;
+        let p = &self.model.params;
+        self.cache.gas_for(p, s).ok()?;
+        self.cache.damp_for(p, d, v).ok()?;
+        self.model.s_rel = s;
+        self.model.v_rel = v;
+        Some(())
+    }
+
     pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Status {
         self.run_status(Func::SetReal, |me| {
+            if me.set_inputs_fast(vrs, vals).is_some() {
+                return Ok(Status::Ok);
+            }
             let mut c = me.model;
             for (&vr, &x) in vrs.iter().zip(vals) {
                 let v = Self::variable(vr, Type::Real)?;
@@ -1021,7 +1091,8 @@ impl Instance {
                     )));
                 }
                 let x = if v.vr == Vr::Energy {
-                    me.outputs()?.damp.loss_power
+                    me.ensure_outputs()?;
+                    me.cache.damp.loss_power
                 } else {
                     let (ds, dv) = me.partials(v)?;
                     ds * me.model.ds[0] + dv * me.model.dv[0]
@@ -1087,20 +1158,19 @@ impl Instance {
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
         self.run_status(Func::DoStep, |me| {
-            let m = me.model;
+            let (time, stop_time) = (me.model.time, me.model.stop_time);
             if !(t.is_finite() && h.is_finite() && h >= 0.0) {
                 return Err(Failure::error(format!(
                     "currentCommunicationPoint = {t} and communicationStepSize = {h} must be finite, the step size >= 0"
                 )));
             }
-            let tol = 1e-9 * t.abs().max(m.time.abs()).max(1.0);
-            if (t - m.time).abs() > tol {
+            let tol = 1e-9 * t.abs().max(time.abs()).max(1.0);
+            if (t - time).abs() > tol {
                 return Err(Failure::error(format!(
-                    "currentCommunicationPoint = {t} s but the FMU is at t = {} s",
-                    m.time
+                    "currentCommunicationPoint = {t} s but the FMU is at t = {time} s"
                 )));
             }
-            if let Some(stop) = m.stop_time {
+            if let Some(stop) = stop_time {
                 if t + h > stop + tol {
                     return Err(Failure::error(format!(
                         "the step would end at t = {} s, beyond stopTime = {stop} s",
@@ -1108,11 +1178,25 @@ impl Instance {
                     )));
                 }
             }
+            if me.model.ds == [0.0; 2] && me.model.dv == [0.0; 2] {
+                // Held inputs (zero-order hold): the outputs stay; energy and time advance.
+                me.ensure_outputs()?;
+                let e = me.model.energy + me.cache.damp.loss_power * h;
+                if !e.is_finite() {
+                    return Err(Failure::error(format!(
+                        "the dissipated energy overflows over a step of {h} s"
+                    )));
+                }
+                me.model.energy = e;
+                me.model.time = t + h;
+                return Ok(Status::Ok);
+            }
+            let m = me.model;
             let d = me.derived()?;
             let p = m.params;
-            let o = me.outputs()?;
+            me.ensure_outputs()?;
             let de = if m.dv == [0.0; 2] {
-                o.damp.loss_power * h
+                me.cache.damp.loss_power * h
             } else {
                 physics::dissipated_energy(&p, &d, m.v_rel, m.dv[0], m.dv[1], h)
             };
@@ -1129,10 +1213,11 @@ impl Instance {
                     "the dissipated energy overflows over a step of {h} s"
                 )));
             }
-            check_s(&p, c.s_rel).map_err(|e| Failure::error(format!("extrapolated {e}")))?;
-            check_v(&p, &d, c.v_rel).map_err(|e| Failure::error(format!("extrapolated {e}")))?;
+            let extrapolated = |e: String| Failure::error(format!("extrapolated {e}"));
+            me.cache.gas_for(&p, c.s_rel).map_err(extrapolated)?;
+            me.cache.damp_for(&p, &d, c.v_rel).map_err(extrapolated)?;
             me.model = c;
-            me.outputs()?;
+            me.ensure_outputs()?;
             Ok(Status::Ok)
         })
     }
