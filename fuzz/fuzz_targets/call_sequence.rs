@@ -1,0 +1,1538 @@
+//! Call-sequence fuzzer of the HydraulicDamper FMI 2.0 C ABI (`hydraulic_damper::ffi`).
+//!
+//! The input bytes are decoded into a sequence of FMI calls on up to two instances (see
+//! `docs/robustness.md` for the byte format). Every call goes through the real `extern "C"`
+//! entry points with C-style arguments: NULL strings, NULL arrays with n > 0, arbitrary value
+//! references, NaN/inf/subnormal/huge values, arbitrary FMU-state handles and byte blobs. Only
+//! pointers the C contract allows are passed (NULL or valid), never dangling ones.
+//!
+//! After each call the harness checks, against its own model of the FMI 2.0 Co-Simulation
+//! state machine (FMI 2.0 section 4.2.4) and by peeking at the instance between calls:
+//! - no panic at all (libfuzzer-sys aborts on any panic, caught or not) and never fmi2Fatal
+//!   (in a build without `panic-probe` a Fatal can only come from a caught panic);
+//! - a call not allowed in the current state returns fmi2Error and leaves the Error state;
+//! - a call that fails (Error or Discard) changes none of the model data;
+//! - an accepted set stores exactly the values given; Real values read with fmi2OK (outputs,
+//!   derivatives, directional derivatives, parameters) are finite, never NaN;
+//! - FMU-state handles are valid exactly while live; restoring a state restores the data and
+//!   the state-machine state bit for bit; serialized blobs round-trip;
+//! - every logger message is a valid string with a known category, status and instance name.
+
+#![no_main]
+
+use std::ffi::{c_char, c_uint, c_void, CStr, CString};
+use std::ptr::{null, null_mut};
+
+use fmi_sys::fmi2::*;
+use hydraulic_damper::ffi;
+use hydraulic_damper::instance::{Instance, Mode, Model};
+use hydraulic_damper::state::{self, Snapshot};
+use hydraulic_damper::variables::{self, Causality, Type};
+use libfuzzer_sys::fuzz_target;
+
+// ---- the logger -----------------------------------------------------------------------------
+
+extern "C" {
+    // c/logger.c: the variadic logger, which formats and calls fuzz_log_sink.
+    fn fuzz_logger(
+        env: fmi2ComponentEnvironment,
+        instance_name: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        message: fmi2String,
+        ...
+    );
+    fn calloc(n: usize, size: usize) -> *mut c_void;
+    fn free(p: *mut c_void);
+}
+
+/// What the logger of one instance slot expects and has seen.
+struct Env {
+    /// The instance name passed to fmi2Instantiate (None for NULL).
+    name: Option<Vec<u8>>,
+    messages: u64,
+}
+
+#[no_mangle]
+extern "C" fn fuzz_log_sink(
+    env: *mut c_void,
+    instance_name: *const c_char,
+    status: c_uint,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    assert!(!env.is_null(), "logger called with a NULL environment");
+    // SAFETY: env is the Box<Env> of a slot, alive for the whole run.
+    let env = unsafe { &mut *(env as *mut Env) };
+    env.messages += 1;
+    assert!(status <= 4, "logger status {status} out of range");
+    assert!(!instance_name.is_null(), "logger instance name is NULL");
+    assert!(!category.is_null(), "logger category is NULL");
+    assert!(!message.is_null(), "logger message is NULL");
+    // SAFETY: checked non-NULL; the FMU passes NUL-terminated strings.
+    let (name, cat) = unsafe { (CStr::from_ptr(instance_name), CStr::from_ptr(category)) };
+    let cat = cat.to_str().expect("category is UTF-8");
+    assert!(
+        variables::LOG_CATEGORIES.iter().any(|(n, _)| *n == cat),
+        "unknown log category {cat:?}"
+    );
+    if let Some(expected) = &env.name {
+        // Names are passed on as given, with a NUL... no: C strings cannot hold NUL; invalid
+        // UTF-8 is replaced (to_string_lossy), so compare only valid UTF-8 names.
+        if std::str::from_utf8(expected).is_ok() {
+            assert_eq!(
+                name.to_bytes(),
+                &expected[..],
+                "logger got a wrong instance name"
+            );
+        }
+    }
+}
+
+/// FUZZ_TRACE=1 prints each decoded op and call (for reading a reproducer).
+fn trace() -> bool {
+    static T: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *T.get_or_init(|| std::env::var_os("FUZZ_TRACE").is_some())
+}
+
+// ---- the input decoder ----------------------------------------------------------------------
+
+struct Input<'a> {
+    data: &'a [u8],
+    pos: usize,
+}
+
+const REALS: &[f64] = &[
+    0.0,
+    -0.0,
+    1.0,
+    -1.0,
+    0.5,
+    1e-3,
+    -1e-3,
+    0.01,
+    0.05,
+    -0.05,
+    0.3,
+    -0.3,
+    2.0,
+    10.0,
+    -10.0,
+    1e3,
+    1e6,
+    1e20,
+    1e154,
+    1e300,
+    -1e300,
+    f64::MAX,
+    f64::MIN,
+    f64::MIN_POSITIVE,
+    5e-324,
+    -5e-324,
+    1e-310,
+    f64::NAN,
+    -f64::NAN,
+    f64::INFINITY,
+    f64::NEG_INFINITY,
+    -0.6,
+    -0.6047,
+    -0.60479,
+    0.7,
+    797.18,
+    1.4,
+    16000.0,
+    240.0,
+    1.86e-3,
+    2.513e-3,
+    3.1416e-4,
+    3.1416e-6,
+    1.9e-4,
+    13.7e5,
+    1.5,
+    0.001,
+    1e-9,
+    100.0,
+    -100.0,
+];
+
+const VRS: &[u32] = &[
+    1,
+    2,
+    10,
+    11,
+    12,
+    13,
+    14,
+    15,
+    16,
+    17,
+    18,
+    19,
+    100,
+    101,
+    102,
+    103,
+    104,
+    105,
+    106,
+    107,
+    108,
+    109,
+    110,
+    111,
+    112,
+    113,
+    114,
+    115,
+    200,
+    201,
+    202,
+    0,
+    3,
+    9,
+    20,
+    99,
+    116,
+    199,
+    203,
+    0xDEAD,
+    u32::MAX,
+    0x8000_0001,
+];
+
+impl Input<'_> {
+    fn more(&self) -> bool {
+        self.pos < self.data.len()
+    }
+    fn u8(&mut self) -> u8 {
+        let b = self.data.get(self.pos).copied().unwrap_or(0);
+        self.pos += 1;
+        b
+    }
+    fn bytes<const N: usize>(&mut self) -> [u8; N] {
+        let mut b = [0u8; N];
+        for x in &mut b {
+            *x = self.u8();
+        }
+        b
+    }
+    fn u32(&mut self) -> u32 {
+        u32::from_le_bytes(self.bytes())
+    }
+    fn i32(&mut self) -> i32 {
+        match self.u8() {
+            0 => 0,
+            1 => 1,
+            2 => 2,
+            3 => -1,
+            4 => i32::MAX,
+            5 => i32::MIN,
+            6 => 3,
+            7 => 10,
+            _ => i32::from_le_bytes(self.bytes()),
+        }
+    }
+    fn f64(&mut self) -> f64 {
+        let s = usize::from(self.u8());
+        if s < REALS.len() {
+            REALS[s]
+        } else if s < 0xF0 {
+            // Small numbers of both signs and a spread of magnitudes.
+            let m = f64::from(self.u8() as i8);
+            m * 10f64.powi(i32::from(self.u8() as i8 % 16))
+        } else {
+            f64::from_bits(u64::from_le_bytes(self.bytes()))
+        }
+    }
+    fn vr(&mut self) -> u32 {
+        let s = usize::from(self.u8());
+        if s < VRS.len() * 5 {
+            VRS[s % VRS.len()]
+        } else {
+            self.u32()
+        }
+    }
+    /// 0..=4 elements.
+    fn len(&mut self) -> usize {
+        usize::from(self.u8() % 5)
+    }
+    /// A string of up to 24 bytes from the input (stops at NUL).
+    fn text(&mut self) -> CString {
+        let n = usize::from(self.u8() % 25);
+        let mut v = Vec::with_capacity(n);
+        for _ in 0..n {
+            let b = self.u8();
+            if b == 0 {
+                break;
+            }
+            v.push(b);
+        }
+        CString::new(v).unwrap()
+    }
+}
+
+/// A pointer for an array: usually to the data, sometimes NULL (also with n > 0).
+fn arr<T>(v: &[T], null_it: bool) -> *const T {
+    if null_it {
+        null()
+    } else {
+        v.as_ptr()
+    }
+}
+fn arr_mut<T>(v: &mut [T], null_it: bool) -> *mut T {
+    if null_it {
+        null_mut()
+    } else {
+        v.as_mut_ptr()
+    }
+}
+
+// ---- the oracle: FMI 2.0 CS state machine ---------------------------------------------------
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum F {
+    SetDebugLogging,
+    SetupExperiment,
+    EnterInit,
+    ExitInit,
+    Terminate,
+    Reset,
+    GetX,
+    SetX,
+    FmuState,
+    DirDer,
+    SetInDer,
+    GetOutDer,
+    DoStep,
+    CancelStep,
+    GetStatusX,
+}
+
+/// The states in which the standard allows each function (FMI 2.0, section 4.2.4); written from
+/// the standard's table, independently of the FMU's own mask.
+fn allowed(f: F, m: Mode) -> bool {
+    use Mode::*;
+    match f {
+        F::SetDebugLogging | F::Reset | F::FmuState => m != Fatal,
+        F::SetupExperiment | F::EnterInit => m == Instantiated,
+        F::ExitInit => m == InitializationMode,
+        F::Terminate => matches!(m, StepComplete | StepFailed | StepCanceled),
+        F::GetX | F::DirDer => matches!(
+            m,
+            InitializationMode | StepComplete | StepFailed | StepCanceled | Terminated | Error
+        ),
+        F::SetX | F::SetInDer => matches!(m, Instantiated | InitializationMode | StepComplete),
+        F::GetOutDer => matches!(
+            m,
+            StepComplete | StepFailed | StepCanceled | Terminated | Error
+        ),
+        F::DoStep => m == StepComplete,
+        F::CancelStep => false, // stepInProgress never happens
+        F::GetStatusX => matches!(m, StepComplete | StepFailed | Terminated),
+    }
+}
+
+/// The model data without the valve (a cached, derived value) as bits, for bitwise compares.
+fn key(m: &Model) -> Vec<u64> {
+    let p = &m.params;
+    let mut v: Vec<u64> = [
+        p.rho, p.cd1, p.cd2, p.a_p, p.a_r, p.a1, p.a2, p.gamma, p.v0, p.p0, p.nu, p.k, p.m, p.x_i,
+        m.s_rel, m.v_rel, m.ds[0], m.ds[1], m.dv[0], m.dv[1], m.time, m.energy,
+    ]
+    .iter()
+    .map(|x| x.to_bits())
+    .collect();
+    v.push(p.n as u32 as u64);
+    v.push(u64::from(p.relief));
+    v.push(m.stop_time.map_or(u64::MAX, f64::to_bits));
+    v.push(u64::from(m.stop_time.is_some()));
+    v
+}
+
+fn model_finite(m: &Model) -> bool {
+    let p = &m.params;
+    let mode_independent = [
+        m.s_rel,
+        m.v_rel,
+        m.ds[0],
+        m.ds[1],
+        m.dv[0],
+        m.dv[1],
+        m.time,
+        m.energy,
+        m.stop_time.unwrap_or(0.0),
+    ];
+    let params = [
+        p.rho, p.cd1, p.cd2, p.a_p, p.a_r, p.a1, p.a2, p.gamma, p.v0, p.p0, p.nu, p.k, p.m, p.x_i,
+    ];
+    mode_independent
+        .iter()
+        .chain(&params)
+        .all(|x| x.is_finite())
+}
+
+fn guid() -> &'static str {
+    static G: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    G.get_or_init(variables::guid)
+}
+
+fn snap_bytes(s: &Snapshot) -> Vec<u8> {
+    state::encode(s)
+}
+
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf29ce484222325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x100000001b3);
+    }
+    h
+}
+
+// ---- the harness ------------------------------------------------------------------------------
+
+struct Slot {
+    c: fmi2Component,
+    env: Box<Env>,
+    callbacks: Box<fmi2CallbackFunctions>,
+    /// Live FMU-state handles of this instance with the snapshot each holds.
+    states: Vec<(usize, Snapshot)>,
+}
+
+struct Harness {
+    slots: [Slot; 2],
+    blobs: Vec<Vec<u8>>,
+    /// Set when a known bug was hit with FUZZ_KNOWN_BUGS=ignore: the rest of the input is skipped.
+    stop: bool,
+}
+
+/// Bugs found by this fuzzer and reported (reproducers in fuzz/regressions/call_sequence/).
+#[derive(Clone, Copy, Debug)]
+enum KnownBug {
+    /// fmi2GetRealOutputDerivatives returns inf or NaN with fmi2OK (products with huge input
+    /// derivatives are not checked for overflow).
+    OutputDerivative,
+    /// fmi2DoStep returns fmi2OK with a non-finite time or input derivative in the model
+    /// (t + h, ds[0] + ds[1]*h, dv[0] + dv[1]*h overflow); its FMU state then does not deserialize.
+    StepOverflow,
+    /// fmi2DeSerializeFMUstate accepts non-finite parameters in states of the Instantiated and
+    /// InitializationMode states; fmi2SetFMUstate then puts NaN into the model.
+    NonFiniteState,
+}
+
+/// With FUZZ_KNOWN_BUGS=ignore a known bug ends the input quietly instead of being a crash, so
+/// that a long run keeps looking for other bugs while the known ones are not fixed yet.
+fn known_bug(b: KnownBug) -> bool {
+    static IGNORE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    static SEEN: std::sync::Mutex<u8> = std::sync::Mutex::new(0);
+    let ignore =
+        *IGNORE.get_or_init(|| std::env::var("FUZZ_KNOWN_BUGS").is_ok_and(|v| v == "ignore"));
+    if ignore {
+        let mut seen = SEEN.lock().unwrap();
+        let bit = 1u8 << (b as u8);
+        if *seen & bit == 0 {
+            *seen |= bit;
+            eprintln!("call_sequence: known bug {b:?} hit (ignored: FUZZ_KNOWN_BUGS=ignore)");
+        }
+    }
+    ignore
+}
+
+const S_OK: fmi2Status = 0;
+const S_WARNING: fmi2Status = 1;
+const S_DISCARD: fmi2Status = 2;
+const S_ERROR: fmi2Status = 3;
+const S_FATAL: fmi2Status = 4;
+
+impl Slot {
+    fn new() -> Slot {
+        let mut env = Box::new(Env {
+            name: None,
+            messages: 0,
+        });
+        let callbacks = Box::new(fmi2CallbackFunctions {
+            logger: Some(fuzz_logger),
+            allocateMemory: Some(calloc),
+            freeMemory: Some(free),
+            stepFinished: None,
+            componentEnvironment: &mut *env as *mut Env as *mut c_void,
+        });
+        Slot {
+            c: null_mut(),
+            env,
+            callbacks,
+            states: Vec::new(),
+        }
+    }
+    fn inst(&self) -> &Instance {
+        assert!(!self.c.is_null());
+        // SAFETY: a live component is a Box<Instance> (see ffi::fmi2Instantiate); no call on
+        // it is in progress while the harness looks.
+        unsafe { &*(self.c as *const Instance) }
+    }
+    fn live(&self, h: usize) -> bool {
+        h != 0 && self.states.iter().any(|(x, _)| *x == h)
+    }
+    fn snapshot_of(&self, h: usize) -> Option<Snapshot> {
+        self.states.iter().find(|(x, _)| *x == h).map(|(_, s)| *s)
+    }
+}
+
+impl Harness {
+    fn new() -> Harness {
+        Harness {
+            slots: [Slot::new(), Slot::new()],
+            blobs: Vec::new(),
+            stop: false,
+        }
+    }
+
+    fn instantiate(&mut self, s: usize, inp: &mut Input) {
+        self.free_instance(s);
+        let guid = guid();
+        let v = inp.u8();
+        let name: Option<CString> = match v % 16 {
+            0 => None,
+            1 => Some(CString::new("").unwrap()),
+            2 => Some(CString::new("%s%n%p%%").unwrap()),
+            3 => Some(inp.text()),
+            4 => Some(CString::new("x".repeat(3000)).unwrap()),
+            _ => Some(CString::new(format!("damper{s}")).unwrap()),
+        };
+        let ty: fmi2Type = match (v >> 4) % 8 {
+            0 => fmi2Type_fmi2ModelExchange,
+            1 => 7,
+            _ => fmi2Type_fmi2CoSimulation,
+        };
+        let g = inp.u8();
+        let guid_c: Option<CString> = match g % 16 {
+            0 => None,
+            1 => Some(CString::new("").unwrap()),
+            2 => Some(CString::new(&guid[..guid.len() - 1]).unwrap()),
+            3 => Some(CString::new(format!("{guid}x")).unwrap()),
+            4 => Some(CString::new(guid.to_uppercase()).unwrap()),
+            5 => Some(inp.text()),
+            _ => Some(CString::new(guid).unwrap()),
+        };
+        let res: Option<CString> = match (g >> 4) % 8 {
+            0 => None,
+            1 => Some(CString::new("file:///tmp/resources/").unwrap()),
+            2 => Some(CString::new("file:///%zz%4").unwrap()),
+            3 => Some(CString::new("http://example/").unwrap()),
+            4 => Some(inp.text()),
+            5 => Some(CString::new("file://localhost/tmp/%20x").unwrap()),
+            _ => Some(CString::new("").unwrap()),
+        };
+        let cb = inp.u8();
+        let slot = &mut self.slots[s];
+        slot.env.name = name.as_ref().map(|n| n.as_bytes().to_vec());
+        slot.callbacks.logger = if cb % 8 == 1 { None } else { Some(fuzz_logger) };
+        let functions: *const fmi2CallbackFunctions = if cb % 8 == 0 && cb != 0 {
+            null()
+        } else {
+            &*slot.callbacks
+        };
+        let p = |x: &Option<CString>| x.as_ref().map_or(null(), |x| x.as_ptr());
+        // SAFETY: strings NULL or NUL-terminated, functions NULL or valid.
+        let c = unsafe {
+            ffi::fmi2Instantiate(
+                p(&name),
+                ty,
+                p(&guid_c),
+                p(&res),
+                functions,
+                fmi2Boolean::from(cb & 0x10 != 0),
+                fmi2Boolean::from(cb & 0x20 != 0),
+            )
+        };
+        let valid = name.is_some()
+            && ty == fmi2Type_fmi2CoSimulation
+            && guid_c.as_ref().map(|g| g.as_bytes()) == Some(guid.as_bytes())
+            && !functions.is_null();
+        assert_eq!(
+            !c.is_null(),
+            valid,
+            "fmi2Instantiate: accepted/refused wrongly (name {name:?}, type {ty}, guid {guid_c:?})"
+        );
+        slot.c = c;
+        slot.states.clear();
+        if !c.is_null() {
+            assert_eq!(slot.inst().mode(), Mode::Instantiated);
+        }
+    }
+
+    /// A valid instance with the logger (used when an op finds the slot empty).
+    fn ensure(&mut self, s: usize) {
+        if self.slots[s].c.is_null() {
+            let guid = CString::new(guid()).unwrap();
+            let name = CString::new(format!("damper{s}")).unwrap();
+            let slot = &mut self.slots[s];
+            slot.env.name = Some(name.as_bytes().to_vec());
+            slot.callbacks.logger = Some(fuzz_logger);
+            // SAFETY: valid arguments.
+            slot.c = unsafe {
+                ffi::fmi2Instantiate(
+                    name.as_ptr(),
+                    fmi2Type_fmi2CoSimulation,
+                    guid.as_ptr(),
+                    null(),
+                    &*slot.callbacks,
+                    0,
+                    0,
+                )
+            };
+            assert!(!slot.c.is_null());
+            slot.states.clear();
+        }
+    }
+
+    fn free_instance(&mut self, s: usize) {
+        let slot = &mut self.slots[s];
+        if !slot.c.is_null() {
+            // SAFETY: live component, not used afterwards.
+            unsafe { ffi::fmi2FreeInstance(slot.c) };
+            slot.c = null_mut();
+            slot.states.clear();
+        }
+    }
+
+    /// Runs one call of function class `f` on slot `s` and checks the generic invariants.
+    /// `next_ok` is the state the call moves to when it succeeds (None: unchanged).
+    fn call(
+        &mut self,
+        s: usize,
+        f: F,
+        next_ok: Option<Mode>,
+        body: impl FnOnce(fmi2Component) -> fmi2Status,
+    ) -> (fmi2Status, Mode, Model) {
+        let c = self.slots[s].c;
+        let (mode0, model0) = {
+            let i = self.slots[s].inst();
+            (i.mode(), *i.model())
+        };
+        let st = body(c);
+        let (mode1, model1) = {
+            let i = self.slots[s].inst();
+            (i.mode(), *i.model())
+        };
+        if trace() {
+            eprintln!("  slot {s}: {f:?} in {mode0:?} -> status {st}, now {mode1:?}");
+        }
+        assert!(
+            st <= S_FATAL,
+            "{f:?}: status {st} is not a valid fmi2Status here"
+        );
+        assert_ne!(
+            st, S_FATAL,
+            "{f:?}: fmi2Fatal in a build without panic-probe (a panic was caught)"
+        );
+        if !allowed(f, mode0) {
+            assert_eq!(
+                st, S_ERROR,
+                "{f:?} in state {mode0:?} must be refused with fmi2Error"
+            );
+        }
+        // The model never holds a non-finite number (everything is validated on the way in).
+        if !model_finite(&model1) {
+            let class = match f {
+                F::DoStep => Some(KnownBug::StepOverflow),
+                F::FmuState => Some(KnownBug::NonFiniteState),
+                _ => None,
+            };
+            if class.is_some_and(known_bug) {
+                self.stop = true;
+            } else {
+                panic!("{f:?} (status {st}) left a non-finite value in the model: {model1:?}");
+            }
+        }
+        match st {
+            S_ERROR => {
+                assert_eq!(
+                    mode1,
+                    Mode::Error,
+                    "{f:?}: fmi2Error must lead to the Error state"
+                );
+                assert_eq!(
+                    key(&model0),
+                    key(&model1),
+                    "{f:?}: a failed call changed the model data"
+                );
+            }
+            S_DISCARD => {
+                assert_eq!(mode1, mode0, "{f:?}: fmi2Discard changed the state");
+                assert_eq!(
+                    key(&model0),
+                    key(&model1),
+                    "{f:?}: fmi2Discard changed data"
+                );
+            }
+            _ => {
+                assert!(allowed(f, mode0));
+                if let Some(m) = next_ok {
+                    assert_eq!(mode1, m, "{f:?}: wrong state after success from {mode0:?}");
+                } else if f != F::FmuState {
+                    assert_eq!(mode1, mode0, "{f:?}: success changed the state");
+                }
+            }
+        }
+        (st, mode0, model0)
+    }
+
+    fn handle(&mut self, s: usize, inp: &mut Input) -> fmi2FMUstate {
+        let b = inp.u8();
+        let st = &self.slots[s].states;
+        let other = &self.slots[1 - s].states;
+        let h = match b % 8 {
+            0 => 0,
+            1 => 16 * usize::from(inp.u8() % 8),
+            2 => usize::from(inp.u8()),
+            3 if !other.is_empty() => other[usize::from(inp.u8()) % other.len()].0,
+            4 => inp.u32() as usize,
+            _ if !st.is_empty() => st[usize::from(inp.u8()) % st.len()].0,
+            _ => 16,
+        };
+        h as fmi2FMUstate
+    }
+
+    fn step(&mut self, inp: &mut Input) {
+        let b = inp.u8();
+        let op = b % 32;
+        let s = usize::from((b >> 5) & 1);
+        if trace() {
+            eprintln!("op {op} on slot {s} (input offset {})", inp.pos - 1);
+        }
+        match op {
+            0 => return self.instantiate(s, inp),
+            1 => return self.free_instance(s),
+            22 => return self.tamper(inp),
+            29 => return self.null_component(inp),
+            _ => self.ensure(s),
+        }
+        match op {
+            2 => {
+                let on = inp.u8();
+                let n = inp.len();
+                let names: Vec<Option<CString>> = (0..n)
+                    .map(|_| match inp.u8() % 10 {
+                        0 => None,
+                        1 => Some(CString::new("logAll").unwrap()),
+                        2 => Some(inp.text()),
+                        3 => Some(CString::new("%s%n").unwrap()),
+                        k => Some(
+                            CString::new(variables::LOG_CATEGORIES[usize::from(k) % 5].0).unwrap(),
+                        ),
+                    })
+                    .collect();
+                let ptrs: Vec<fmi2String> = names
+                    .iter()
+                    .map(|x| x.as_ref().map_or(null(), |x| x.as_ptr()))
+                    .collect();
+                let null_arr = on & 0x80 != 0;
+                self.call(s, F::SetDebugLogging, None, |c| unsafe {
+                    ffi::fmi2SetDebugLogging(c, fmi2Boolean::from(on & 1), n, arr(&ptrs, null_arr))
+                });
+            }
+            3 => {
+                let flags = inp.u8();
+                let (tol, start, stop) = (inp.f64(), inp.f64(), inp.f64());
+                let (st, _, _) = self.call(s, F::SetupExperiment, None, |c| unsafe {
+                    ffi::fmi2SetupExperiment(
+                        c,
+                        fmi2Boolean::from(flags & 1),
+                        tol,
+                        start,
+                        fmi2Boolean::from(flags & 2 != 0),
+                        stop,
+                    )
+                });
+                if st == S_OK {
+                    let m = *self.slots[s].inst().model();
+                    assert_eq!(m.time.to_bits(), start.to_bits());
+                    assert!(start.is_finite());
+                }
+            }
+            4 => {
+                self.call(
+                    s,
+                    F::EnterInit,
+                    Some(Mode::InitializationMode),
+                    |c| unsafe { ffi::fmi2EnterInitializationMode(c) },
+                );
+            }
+            5 => {
+                self.call(s, F::ExitInit, Some(Mode::StepComplete), |c| unsafe {
+                    ffi::fmi2ExitInitializationMode(c)
+                });
+            }
+            6 => {
+                self.call(s, F::Terminate, Some(Mode::Terminated), |c| unsafe {
+                    ffi::fmi2Terminate(c)
+                });
+            }
+            7 => {
+                let (st, _, _) = self.call(s, F::Reset, Some(Mode::Instantiated), |c| unsafe {
+                    ffi::fmi2Reset(c)
+                });
+                if st == S_OK {
+                    let m = *self.slots[s].inst().model();
+                    assert_eq!(
+                        key(&m),
+                        key(&Model::default()),
+                        "fmi2Reset: not the start values"
+                    );
+                }
+            }
+            8 => self.get_real(s, inp),
+            9 => {
+                let (n, np) = (inp.len(), inp.u8());
+                let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+                let mut out = vec![i32::MIN + 7; n];
+                let (st, _, _) = self.call(s, F::GetX, None, |c| unsafe {
+                    ffi::fmi2GetInteger(c, arr(&vrs, np == 1), n, arr_mut(&mut out, np == 2))
+                });
+                if np == 1 || np == 2 {
+                    if n > 0 {
+                        assert_eq!(st, S_ERROR, "fmi2GetInteger with a NULL array");
+                    }
+                }
+                if st == S_OK {
+                    let m = *self.slots[s].inst().model();
+                    for (&vr, &x) in vrs.iter().zip(&out) {
+                        match vr {
+                            110 => assert_eq!(x, m.params.n),
+                            17 => assert!((-1..=1).contains(&x), "valve = {x}"),
+                            _ => panic!("fmi2GetInteger OK for vr {vr}"),
+                        }
+                    }
+                }
+            }
+            10 => {
+                let (n, np) = (inp.len(), inp.u8());
+                let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+                let mut out = vec![-5; n];
+                let (st, _, _) = self.call(s, F::GetX, None, |c| unsafe {
+                    ffi::fmi2GetBoolean(c, arr(&vrs, np == 1), n, arr_mut(&mut out, np == 2))
+                });
+                if (np == 1 || np == 2) && n > 0 {
+                    assert_eq!(st, S_ERROR);
+                }
+                if st == S_OK {
+                    let relief = self.slots[s].inst().model().params.relief;
+                    for (&vr, &x) in vrs.iter().zip(&out) {
+                        assert_eq!(vr, 111, "fmi2GetBoolean OK for vr {vr}");
+                        assert_eq!(x, fmi2Boolean::from(relief));
+                    }
+                }
+            }
+            11 => {
+                let (n, np) = (inp.len(), inp.u8());
+                let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+                let mut out: Vec<fmi2String> = vec![null(); n];
+                let (st, _, _) = self.call(s, F::GetX, None, |c| unsafe {
+                    ffi::fmi2GetString(c, arr(&vrs, np == 1), n, arr_mut(&mut out, np == 2))
+                });
+                if n > 0 {
+                    assert_eq!(st, S_ERROR, "there are no String variables");
+                }
+            }
+            12 => self.set_real(s, inp),
+            13 => {
+                let (n, np) = (inp.len(), inp.u8());
+                let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+                let vals: Vec<i32> = (0..n).map(|_| inp.i32()).collect();
+                let (st, _, _) = self.call(s, F::SetX, None, |c| unsafe {
+                    ffi::fmi2SetInteger(c, arr(&vrs, np == 1), n, arr(&vals, np == 2))
+                });
+                if (np == 1 || np == 2) && n > 0 {
+                    assert_eq!(st, S_ERROR);
+                }
+                if st == S_OK {
+                    if let Some(&x) = vals.last() {
+                        assert_eq!(self.slots[s].inst().model().params.n, x);
+                        assert!(vrs.iter().all(|&v| v == 110));
+                        assert!(x >= 1, "n = {x} accepted");
+                    }
+                }
+            }
+            14 => {
+                let (n, np) = (inp.len(), inp.u8());
+                let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+                let vals: Vec<i32> = (0..n).map(|_| inp.i32()).collect();
+                let (st, _, _) = self.call(s, F::SetX, None, |c| unsafe {
+                    ffi::fmi2SetBoolean(c, arr(&vrs, np == 1), n, arr(&vals, np == 2))
+                });
+                if (np == 1 || np == 2) && n > 0 {
+                    assert_eq!(st, S_ERROR);
+                }
+                if st == S_OK {
+                    if let Some(&x) = vals.last() {
+                        assert_eq!(self.slots[s].inst().model().params.relief, x != 0);
+                        assert!(vrs.iter().all(|&v| v == 111));
+                    }
+                }
+            }
+            15 => {
+                let (n, np) = (inp.len(), inp.u8());
+                let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+                let strs: Vec<CString> = (0..n).map(|_| inp.text()).collect();
+                let ptrs: Vec<fmi2String> = strs
+                    .iter()
+                    .enumerate()
+                    .map(|(k, x)| {
+                        if np & 0x10 != 0 && k == 0 {
+                            null()
+                        } else {
+                            x.as_ptr()
+                        }
+                    })
+                    .collect();
+                let (st, _, _) = self.call(s, F::SetX, None, |c| unsafe {
+                    ffi::fmi2SetString(c, arr(&vrs, np == 1), n, arr(&ptrs, np == 2))
+                });
+                if n > 0 {
+                    assert_eq!(st, S_ERROR, "there are no String variables");
+                }
+            }
+            16 => self.get_fmu_state(s, inp),
+            17 => {
+                let h = self.handle(s, inp);
+                let hv = h as usize;
+                let live = self.slots[s].live(hv);
+                let expect = self.slots[s].snapshot_of(hv);
+                let mode0 = self.slots[s].inst().mode();
+                let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
+                    ffi::fmi2SetFMUstate(c, h)
+                });
+                if mode0 != Mode::Fatal {
+                    assert_eq!(
+                        st == S_OK,
+                        live,
+                        "fmi2SetFMUstate({hv:#x}): live = {live}, status {st}"
+                    );
+                }
+                if st == S_OK {
+                    let i = self.slots[s].inst();
+                    let now = Snapshot {
+                        mode: i.mode(),
+                        model: *i.model(),
+                    };
+                    let e = expect.expect("live");
+                    assert_eq!(
+                        snap_bytes(&now),
+                        snap_bytes(&e),
+                        "fmi2SetFMUstate: not restored exactly"
+                    );
+                }
+            }
+            18 => {
+                let mut h = self.handle(s, inp);
+                let null_ptr = inp.u8() % 8 == 0;
+                let hv = h as usize;
+                let live = self.slots[s].live(hv);
+                let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
+                    ffi::fmi2FreeFMUstate(c, if null_ptr { null_mut() } else { &mut h })
+                });
+                if null_ptr || hv == 0 {
+                    assert_eq!(st, S_OK, "fmi2FreeFMUstate of NULL is a no-op");
+                } else {
+                    assert_eq!(
+                        st == S_OK,
+                        live,
+                        "fmi2FreeFMUstate({hv:#x}): live = {live}, status {st}"
+                    );
+                    if st == S_OK {
+                        assert!(h.is_null(), "fmi2FreeFMUstate must set the handle to NULL");
+                        self.slots[s].states.retain(|(x, _)| *x != hv);
+                    }
+                }
+            }
+            19 => {
+                let h = self.handle(s, inp);
+                let null_ptr = inp.u8() % 8 == 0;
+                let live = self.slots[s].live(h as usize);
+                let mut size = 12345usize;
+                let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
+                    ffi::fmi2SerializedFMUstateSize(
+                        c,
+                        h,
+                        if null_ptr { null_mut() } else { &mut size },
+                    )
+                });
+                assert_eq!(
+                    st == S_OK,
+                    live && !null_ptr,
+                    "fmi2SerializedFMUstateSize status {st}"
+                );
+                if st == S_OK {
+                    assert_eq!(size, state::SIZE);
+                }
+            }
+            20 => {
+                let h = self.handle(s, inp);
+                let hv = h as usize;
+                let live = self.slots[s].live(hv);
+                let z = inp.u8();
+                let n = match z % 8 {
+                    0 => 0,
+                    1 => state::SIZE - 1,
+                    2 => state::SIZE + 7,
+                    3 => usize::from(inp.u8()),
+                    _ => state::SIZE,
+                };
+                let null_buf = z & 0x80 != 0;
+                let mut buf = vec![0x5Au8; n];
+                let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
+                    ffi::fmi2SerializeFMUstate(
+                        c,
+                        h,
+                        arr_mut(&mut buf, null_buf) as *mut fmi2Byte,
+                        n,
+                    )
+                });
+                let fits = n >= state::SIZE && !null_buf;
+                assert_eq!(
+                    st == S_OK,
+                    live && fits,
+                    "fmi2SerializeFMUstate status {st}"
+                );
+                if st == S_OK {
+                    let e = self.slots[s].snapshot_of(hv).unwrap();
+                    assert_eq!(&buf[..state::SIZE], &snap_bytes(&e)[..], "serialized bytes");
+                    assert!(
+                        buf[state::SIZE..].iter().all(|&b| b == 0x5A),
+                        "wrote past the state"
+                    );
+                    if let Err(e) = state::decode(&buf[..state::SIZE]) {
+                        if known_bug(KnownBug::StepOverflow) {
+                            self.stop = true;
+                            return;
+                        }
+                        panic!(
+                            "fmi2SerializeFMUstate wrote a state that does not deserialize: {e}"
+                        );
+                    }
+                    buf.truncate(state::SIZE);
+                    if self.blobs.len() >= 6 {
+                        self.blobs.remove(0);
+                    }
+                    self.blobs.push(buf);
+                }
+            }
+            21 => self.deserialize(s, inp),
+            23 => self.directional(s, inp),
+            24 => {
+                let (n, np) = (inp.len(), inp.u8());
+                let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+                let ord: Vec<i32> = (0..n).map(|_| inp.i32()).collect();
+                let vals: Vec<f64> = (0..n).map(|_| inp.f64()).collect();
+                let (st, _, _) = self.call(s, F::SetInDer, None, |c| unsafe {
+                    ffi::fmi2SetRealInputDerivatives(
+                        c,
+                        arr(&vrs, np == 1),
+                        n,
+                        arr(&ord, np == 2),
+                        arr(&vals, np == 3),
+                    )
+                });
+                if (1..=3).contains(&np) && n > 0 {
+                    assert_eq!(st, S_ERROR);
+                }
+                if st == S_OK {
+                    let m = *self.slots[s].inst().model();
+                    for ((&vr, &o), &x) in vrs.iter().zip(&ord).zip(&vals) {
+                        assert!(vr == 1 || vr == 2, "input derivative accepted for vr {vr}");
+                        assert!(o == 1 || o == 2, "order {o} accepted");
+                        assert!(x.is_finite(), "non-finite derivative {x} accepted");
+                    }
+                    // The last occurrence of each (vr, order) is stored.
+                    for (k, (&vr, &o)) in vrs.iter().zip(&ord).enumerate().rev() {
+                        if vrs[k + 1..]
+                            .iter()
+                            .zip(&ord[k + 1..])
+                            .any(|(&v2, &o2)| v2 == vr && o2 == o)
+                        {
+                            continue;
+                        }
+                        let slot = if vr == 1 { m.ds } else { m.dv };
+                        assert_eq!(slot[(o - 1) as usize].to_bits(), vals[k].to_bits());
+                    }
+                }
+            }
+            25 => {
+                let (n, np) = (inp.len(), inp.u8());
+                let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+                let ord: Vec<i32> = (0..n).map(|_| inp.i32()).collect();
+                let mut out = vec![f64::NAN; n];
+                let (st, _, _) = self.call(s, F::GetOutDer, None, |c| unsafe {
+                    ffi::fmi2GetRealOutputDerivatives(
+                        c,
+                        arr(&vrs, np == 1),
+                        n,
+                        arr(&ord, np == 2),
+                        arr_mut(&mut out, np == 3),
+                    )
+                });
+                if (1..=3).contains(&np) && n > 0 {
+                    assert_eq!(st, S_ERROR);
+                }
+                if st == S_OK {
+                    for (&vr, &x) in vrs.iter().zip(&out) {
+                        if !x.is_finite() && known_bug(KnownBug::OutputDerivative) {
+                            self.stop = true;
+                            return;
+                        }
+                        assert!(
+                            x.is_finite(),
+                            "fmi2GetRealOutputDerivatives: vr {vr} = {x} with fmi2OK"
+                        );
+                    }
+                }
+            }
+            26 => {
+                let sel = inp.u8();
+                let time = self.slots[s].inst().model().time;
+                let t = if sel % 4 == 0 { inp.f64() } else { time };
+                let h = inp.f64();
+                let (st, _, m0) = self.call(s, F::DoStep, None, |c| unsafe {
+                    ffi::fmi2DoStep(c, t, h, fmi2Boolean::from(sel & 0x40 != 0))
+                });
+                if st == S_OK {
+                    let m = *self.slots[s].inst().model();
+                    assert_eq!(m.time.to_bits(), (t + h).to_bits(), "time after fmi2DoStep");
+                    assert!(m.energy.is_finite(), "energy {}", m.energy);
+                    assert!(
+                        m.energy >= m0.energy,
+                        "dissipated energy decreased: {} -> {} over a step of {h} s",
+                        m0.energy,
+                        m.energy
+                    );
+                    assert!(h >= 0.0 && h.is_finite() && t.is_finite());
+                }
+            }
+            27 => {
+                let (st, _, _) = self.call(s, F::CancelStep, None, |c| unsafe {
+                    ffi::fmi2CancelStep(c)
+                });
+                assert_eq!(st, S_ERROR);
+            }
+            28 => self.status_calls(s, inp),
+            30 => {
+                // Setup + enter + exit: reach stepComplete quickly.
+                let start = inp.f64();
+                let stop = inp.f64();
+                let has_stop = inp.u8() & 1;
+                self.call(s, F::SetupExperiment, None, |c| unsafe {
+                    ffi::fmi2SetupExperiment(c, 0, 0.0, start, fmi2Boolean::from(has_stop), stop)
+                });
+                self.call(
+                    s,
+                    F::EnterInit,
+                    Some(Mode::InitializationMode),
+                    |c| unsafe { ffi::fmi2EnterInitializationMode(c) },
+                );
+                self.call(s, F::ExitInit, Some(Mode::StepComplete), |c| unsafe {
+                    ffi::fmi2ExitInitializationMode(c)
+                });
+            }
+            31 => {
+                // Both inputs at once.
+                let vals = [inp.f64(), inp.f64()];
+                self.set_real_checked(s, &[1, 2], &vals, 0);
+            }
+            _ => unreachable!(),
+        }
+    }
+
+    fn get_real(&mut self, s: usize, inp: &mut Input) {
+        let (n, np) = (inp.len(), inp.u8());
+        let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+        let mut out = vec![-7.25e100; n];
+        let (st, _, _) = self.call(s, F::GetX, None, |c| unsafe {
+            ffi::fmi2GetReal(c, arr(&vrs, np == 1), n, arr_mut(&mut out, np == 2))
+        });
+        if (np == 1 || np == 2) && n > 0 {
+            assert_eq!(st, S_ERROR);
+        }
+        if st == S_OK {
+            let m = *self.slots[s].inst().model();
+            for (&vr, &x) in vrs.iter().zip(&out) {
+                let v = variables::lookup(vr).expect("fmi2GetReal OK for an unknown vr");
+                assert_eq!(
+                    v.ty,
+                    Type::Real,
+                    "fmi2GetReal OK for vr {vr} of type {:?}",
+                    v.ty
+                );
+                assert!(x.is_finite(), "fmi2GetReal: {} = {x} with fmi2OK", v.name);
+                if v.causality == Causality::Input {
+                    let want = if vr == 1 { m.s_rel } else { m.v_rel };
+                    assert_eq!(x.to_bits(), want.to_bits(), "input {} read back", v.name);
+                }
+                if vr == 19 {
+                    assert_eq!(x.to_bits(), m.energy.to_bits());
+                }
+            }
+        }
+    }
+
+    fn set_real(&mut self, s: usize, inp: &mut Input) {
+        let (n, np) = (inp.len(), inp.u8());
+        let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+        let vals: Vec<f64> = (0..n).map(|_| inp.f64()).collect();
+        self.set_real_checked(s, &vrs, &vals, np);
+    }
+
+    fn set_real_checked(&mut self, s: usize, vrs: &[u32], vals: &[f64], np: u8) {
+        let n = vrs.len();
+        let (st, mode0, _) = self.call(s, F::SetX, None, |c| unsafe {
+            ffi::fmi2SetReal(c, arr(vrs, np == 1), n, arr(vals, np == 2))
+        });
+        if (np == 1 || np == 2) && n > 0 {
+            assert_eq!(st, S_ERROR);
+        }
+        if st == S_OK {
+            let m = *self.slots[s].inst().model();
+            for (k, (&vr, &x)) in vrs.iter().zip(vals).enumerate() {
+                let v = variables::lookup(vr).expect("fmi2SetReal OK for an unknown vr");
+                assert_eq!(v.ty, Type::Real);
+                assert!(x.is_finite(), "fmi2SetReal accepted {} = {x}", v.name);
+                assert!(
+                    v.causality == Causality::Input
+                        || (v.causality == Causality::Parameter
+                            && matches!(mode0, Mode::Instantiated | Mode::InitializationMode)),
+                    "fmi2SetReal accepted {} ({:?}) in {mode0:?}",
+                    v.name,
+                    v.causality
+                );
+                if vrs[k + 1..].contains(&vr) {
+                    continue;
+                }
+                // Read the stored value back through the FMU state bytes (field order of state.rs).
+                let got = match vr {
+                    1 => m.s_rel,
+                    2 => m.v_rel,
+                    100 => m.params.rho,
+                    101 => m.params.cd1,
+                    102 => m.params.cd2,
+                    103 => m.params.a_p,
+                    104 => m.params.a_r,
+                    105 => m.params.a1,
+                    106 => m.params.a2,
+                    107 => m.params.gamma,
+                    108 => m.params.v0,
+                    109 => m.params.p0,
+                    112 => m.params.nu,
+                    113 => m.params.k,
+                    114 => m.params.m,
+                    115 => m.params.x_i,
+                    _ => panic!("fmi2SetReal OK for vr {vr}"),
+                };
+                assert_eq!(got.to_bits(), x.to_bits(), "{} not stored as given", v.name);
+            }
+        }
+    }
+
+    fn get_fmu_state(&mut self, s: usize, inp: &mut Input) {
+        let b = inp.u8();
+        let null_ptr = b % 8 == 0;
+        // 0: NULL pointer; 1..=4: a new state; 5..=7: update a handle (live or not).
+        let mut h: fmi2FMUstate = if b % 8 >= 5 {
+            self.handle(s, inp)
+        } else {
+            null_mut()
+        };
+        let hv = h as usize;
+        let live = self.slots[s].live(hv);
+        let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
+            ffi::fmi2GetFMUstate(c, if null_ptr { null_mut() } else { &mut h })
+        });
+        if null_ptr {
+            assert_eq!(st, S_ERROR);
+            return;
+        }
+        if self.slots[s].inst().mode() != Mode::Fatal {
+            assert_eq!(
+                st == S_OK,
+                hv == 0 || live,
+                "fmi2GetFMUstate({hv:#x}) status {st}"
+            );
+        }
+        if st == S_OK {
+            let nh = h as usize;
+            assert!(nh != 0 && nh % 16 == 0, "handle {nh:#x}");
+            if hv != 0 {
+                assert_eq!(nh, hv, "an updated state keeps its handle");
+            } else {
+                assert!(!self.slots[s].live(nh), "a new state got a live handle");
+            }
+            let i = self.slots[s].inst();
+            let snap = Snapshot {
+                mode: i.mode(),
+                model: *i.model(),
+            };
+            let slot = &mut self.slots[s];
+            slot.states.retain(|(x, _)| *x != nh);
+            slot.states.push((nh, snap));
+            // Keep the number of states bounded: free the oldest beyond 8.
+            if slot.states.len() > 8 {
+                let (old, _) = slot.states.remove(0);
+                let mut p = old as fmi2FMUstate;
+                let st = unsafe { ffi::fmi2FreeFMUstate(slot.c, &mut p) };
+                assert_eq!(st, S_OK);
+            }
+        }
+    }
+
+    fn deserialize(&mut self, s: usize, inp: &mut Input) {
+        let b = inp.u8();
+        let mut bytes: Vec<u8> = match b % 4 {
+            0 => {
+                let n = usize::from(inp.u8());
+                (0..n).map(|_| inp.u8()).collect()
+            }
+            1 => vec![0; state::SIZE],
+            _ if !self.blobs.is_empty() => {
+                self.blobs[usize::from(inp.u8()) % self.blobs.len()].clone()
+            }
+            _ => vec![],
+        };
+        if b & 0x10 != 0 && !bytes.is_empty() {
+            // Flip one byte (the checksum must catch it).
+            let at = usize::from(inp.u8()) % bytes.len();
+            bytes[at] ^= inp.u8() | 1;
+        }
+        let null_buf = b & 0x20 != 0;
+        let null_ptr = b & 0x40 != 0;
+        let mut h: fmi2FMUstate = if b & 0x80 != 0 {
+            self.handle(s, inp)
+        } else {
+            null_mut()
+        };
+        let hv = h as usize;
+        let live = self.slots[s].live(hv);
+        let n = bytes.len();
+        let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
+            ffi::fmi2DeSerializeFMUstate(
+                c,
+                arr(&bytes, null_buf) as *const fmi2Byte,
+                n,
+                if null_ptr { null_mut() } else { &mut h },
+            )
+        });
+        let decoded = state::decode(if null_buf { &[] } else { &bytes });
+        if null_ptr || (null_buf && n > 0) {
+            assert_eq!(st, S_ERROR);
+        } else if self.slots[s].inst().mode() != Mode::Fatal {
+            let ok = decoded.is_ok() && (hv == 0 || live);
+            assert_eq!(
+                st == S_OK,
+                ok,
+                "fmi2DeSerializeFMUstate status {st} (decode {decoded:?})"
+            );
+        }
+        if st == S_OK {
+            let snap = decoded.unwrap();
+            let nh = h as usize;
+            assert!(nh != 0 && nh % 16 == 0);
+            if hv != 0 {
+                assert_eq!(nh, hv);
+            }
+            // A state that decodes re-encodes to bytes that decode to the same state (unused
+            // bytes, such as the stop time without its flag, may differ).
+            let again = state::encode(&snap);
+            let back = state::decode(&again).expect("a re-encoded state decodes");
+            assert_eq!(state::encode(&back), again, "decode/encode round trip");
+            let slot = &mut self.slots[s];
+            slot.states.retain(|(x, _)| *x != nh);
+            slot.states.push((nh, snap));
+            if slot.states.len() > 8 {
+                let (old, _) = slot.states.remove(0);
+                let mut p = old as fmi2FMUstate;
+                let st = unsafe { ffi::fmi2FreeFMUstate(slot.c, &mut p) };
+                assert_eq!(st, S_OK);
+            }
+        }
+    }
+
+    /// Rewrites one field of a stored blob and fixes its checksum, so that the fuzzer gets past
+    /// the checksum into the value checks of deSerialize.
+    fn tamper(&mut self, inp: &mut Input) {
+        if self.blobs.is_empty() {
+            return;
+        }
+        let k = usize::from(inp.u8()) % self.blobs.len();
+        let mut b = self.blobs[k].clone();
+        let body = state::SIZE - 8;
+        let sel = inp.u8();
+        // Offsets: 0 magic, 8 version, 12 guid, 50 mode, 51 reals (14), 163 n, 167 relief,
+        // 168 model reals (10), 248 stop flag, 249 valve, 253 checksum.
+        match sel % 6 {
+            0 => b[50] = inp.u8() % 10,
+            1 => {
+                let at = 51 + 8 * (usize::from(inp.u8()) % 14);
+                b[at..at + 8].copy_from_slice(&inp.f64().to_le_bytes());
+            }
+            2 => b[163..167].copy_from_slice(&inp.i32().to_le_bytes()),
+            3 => {
+                let at = 168 + 8 * (usize::from(inp.u8()) % 10);
+                b[at..at + 8].copy_from_slice(&inp.f64().to_le_bytes());
+            }
+            4 => {
+                b[167] = inp.u8() % 3;
+                b[248] = inp.u8() % 3;
+                b[249..253].copy_from_slice(&inp.i32().to_le_bytes());
+            }
+            _ => {
+                let at = usize::from(inp.u8()) % body;
+                b[at] = inp.u8();
+            }
+        }
+        let sum = fnv1a64(&b[..body]);
+        b[body..].copy_from_slice(&sum.to_le_bytes());
+        self.blobs.push(b);
+        if self.blobs.len() > 6 {
+            self.blobs.remove(0);
+        }
+    }
+
+    fn directional(&mut self, s: usize, inp: &mut Input) {
+        let (nu, nk, np) = (inp.len(), inp.len(), inp.u8());
+        let unk: Vec<u32> = (0..nu).map(|_| inp.vr()).collect();
+        let kn: Vec<u32> = (0..nk).map(|_| inp.vr()).collect();
+        let dk: Vec<f64> = (0..nk).map(|_| inp.f64()).collect();
+        let mut out = vec![f64::NAN; nu];
+        let (st, _, _) = self.call(s, F::DirDer, None, |c| unsafe {
+            ffi::fmi2GetDirectionalDerivative(
+                c,
+                arr(&unk, np == 1),
+                nu,
+                arr(&kn, np == 2),
+                nk,
+                arr(&dk, np == 3),
+                arr_mut(&mut out, np == 4),
+            )
+        });
+        if (np == 1 || np == 4) && nu > 0 || (np == 2 || np == 3) && nk > 0 {
+            assert_eq!(st, S_ERROR);
+        }
+        if st == S_OK {
+            for (&vr, &x) in unk.iter().zip(&out) {
+                assert!(
+                    x.is_finite(),
+                    "fmi2GetDirectionalDerivative: vr {vr} = {x} with fmi2OK"
+                );
+            }
+        }
+    }
+
+    fn status_calls(&mut self, s: usize, inp: &mut Input) {
+        let b = inp.u8();
+        let kind: fmi2StatusKind = match inp.u8() % 6 {
+            k @ 0..=3 => fmi2StatusKind::from(k),
+            4 => 4,
+            _ => inp.u32(),
+        };
+        let null_ptr = b & 0x80 != 0;
+        let time = self.slots[s].inst().model().time;
+        let (st, _, _) = match b % 5 {
+            0 => {
+                let mut v: fmi2Status = 99;
+                self.call(s, F::GetStatusX, None, |c| unsafe {
+                    ffi::fmi2GetStatus(c, kind, if null_ptr { null_mut() } else { &mut v })
+                })
+            }
+            1 => {
+                let mut v = f64::NAN;
+                let r = self.call(s, F::GetStatusX, None, |c| unsafe {
+                    ffi::fmi2GetRealStatus(c, kind, if null_ptr { null_mut() } else { &mut v })
+                });
+                if r.0 == S_OK {
+                    assert_eq!(kind, fmi2StatusKind_fmi2LastSuccessfulTime);
+                    assert_eq!(v.to_bits(), time.to_bits());
+                }
+                r
+            }
+            2 => {
+                let mut v = 99;
+                self.call(s, F::GetStatusX, None, |c| unsafe {
+                    ffi::fmi2GetIntegerStatus(c, kind, if null_ptr { null_mut() } else { &mut v })
+                })
+            }
+            3 => {
+                let mut v = 99;
+                let r = self.call(s, F::GetStatusX, None, |c| unsafe {
+                    ffi::fmi2GetBooleanStatus(c, kind, if null_ptr { null_mut() } else { &mut v })
+                });
+                if r.0 == S_OK {
+                    assert_eq!(v, 0);
+                }
+                r
+            }
+            _ => {
+                let mut v: fmi2String = null();
+                self.call(s, F::GetStatusX, None, |c| unsafe {
+                    ffi::fmi2GetStringStatus(c, kind, if null_ptr { null_mut() } else { &mut v })
+                })
+            }
+        };
+        if null_ptr {
+            assert_eq!(st, S_ERROR);
+        }
+        assert!(st != S_WARNING);
+    }
+
+    /// Every instance function with a NULL component: fmi2Error, no crash.
+    fn null_component(&mut self, inp: &mut Input) {
+        let k = inp.u8() % 12;
+        let c: fmi2Component = null_mut();
+        let mut x = [0.0f64; 1];
+        let vr = [1u32];
+        let mut h: fmi2FMUstate = null_mut();
+        // SAFETY: NULL component, valid or NULL other pointers.
+        let st = unsafe {
+            match k {
+                0 => ffi::fmi2SetDebugLogging(c, 1, 0, null()),
+                1 => ffi::fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
+                2 => ffi::fmi2EnterInitializationMode(c),
+                3 => ffi::fmi2ExitInitializationMode(c),
+                4 => ffi::fmi2Terminate(c),
+                5 => ffi::fmi2Reset(c),
+                6 => ffi::fmi2GetReal(c, vr.as_ptr(), 1, x.as_mut_ptr()),
+                7 => ffi::fmi2SetReal(c, vr.as_ptr(), 1, x.as_ptr()),
+                8 => ffi::fmi2GetFMUstate(c, &mut h),
+                9 => ffi::fmi2DoStep(c, 0.0, 0.1, 0),
+                10 => {
+                    ffi::fmi2FreeInstance(c);
+                    S_ERROR
+                }
+                _ => {
+                    assert_eq!(CStr::from_ptr(ffi::fmi2GetVersion()).to_bytes(), b"2.0");
+                    assert_eq!(
+                        CStr::from_ptr(ffi::fmi2GetTypesPlatform()).to_bytes(),
+                        b"default"
+                    );
+                    S_ERROR
+                }
+            }
+        };
+        assert_eq!(st, S_ERROR, "NULL component must give fmi2Error");
+    }
+}
+
+impl Drop for Harness {
+    fn drop(&mut self) {
+        for s in 0..2 {
+            self.free_instance(s);
+        }
+    }
+}
+
+fuzz_target!(|data: &[u8]| {
+    let mut h = Harness::new();
+    let mut inp = Input { data, pos: 0 };
+    let mut ops = 0;
+    while inp.more() && ops < 256 && !h.stop {
+        h.step(&mut inp);
+        ops += 1;
+    }
+});
