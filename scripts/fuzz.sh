@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# Bounded run of the call-sequence fuzzer (cargo-fuzz / libFuzzer, AddressSanitizer) of the
+# FMU's C ABI. Usage: scripts/fuzz.sh [seconds=30] [target=call_sequence] [extra libFuzzer args]
+#
+# Works on the stable toolchain: cargo-fuzz passes -Zsanitizer=address and other -Z flags,
+# which stable rustc accepts with RUSTC_BOOTSTRAP=1 (no nightly needed). Installs cargo-fuzz
+# if it is missing. New corpus entries go to fuzz/corpus-work/ (ignored by git); the committed
+# seeds in fuzz/corpus/<target>/ are only read. Exits non-zero when the fuzzer finds a crash,
+# with the reproducer under fuzz/artifacts/<target>/, or when one of the reproducers of bugs
+# found before (fuzz/regressions/<target>/) fails. Prints the number of executions.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+secs=${1:-30}
+target=${2:-call_sequence}
+shift $(( $# > 2 ? 2 : $# ))
+
+export RUSTC_BOOTSTRAP=1
+# The machine's toolchain is stable; do not pick up a nightly that happens to be installed.
+if command -v rustup >/dev/null 2>&1 && [ -z "${RUSTUP_TOOLCHAIN:-}" ]; then
+  export RUSTUP_TOOLCHAIN=stable
+fi
+
+if ! cargo fuzz --version >/dev/null 2>&1; then
+  echo "fuzz.sh: installing cargo-fuzz"
+  cargo install cargo-fuzz --locked
+fi
+# fmi-sys generates its bindings with bindgen, which needs libclang (scripts/setup.sh installs it).
+if ! ldconfig -p 2>/dev/null | grep -q libclang; then
+  echo "fuzz.sh: libclang not found: run scripts/setup.sh (apt-get install libclang-dev)" >&2
+  exit 2
+fi
+
+work=fuzz/corpus-work/$target
+mkdir -p "$work" "fuzz/artifacts/$target"
+log=fuzz/artifacts/$target/last-run.log
+
+t0=$(date +%s)
+cargo fuzz build --fuzz-dir fuzz "$target"
+t1=$(date +%s)
+echo "fuzz.sh: build took $((t1 - t0)) s; fuzzing $target for $secs s"
+
+# First the reproducers of bugs found so far (fuzz/regressions/<target>/): each must pass.
+bin=fuzz/target/x86_64-unknown-linux-gnu/release/$target
+failed_regressions=()
+if [ -d "fuzz/regressions/$target" ]; then
+  for f in "fuzz/regressions/$target"/*; do
+    [ -f "$f" ] || continue
+    if "$bin" "$f" >"fuzz/artifacts/$target/regression.log" 2>&1; then
+      echo "fuzz.sh: regression $(basename "$f"): ok"
+    else
+      failed_regressions+=("$f")
+      echo "fuzz.sh: regression $(basename "$f"): FAILED: $(grep -A1 panicked "fuzz/artifacts/$target/regression.log" | tail -1 | cut -c1-300)" >&2
+    fi
+  done
+fi
+
+# While reproducers still fail (bugs not fixed yet), the random phase treats those known bugs
+# as the end of an input instead of a crash, so that it keeps looking for new ones.
+if [ ${#failed_regressions[@]} -gt 0 ]; then
+  export FUZZ_KNOWN_BUGS=ignore
+  echo "fuzz.sh: known bugs not fixed yet: fuzzing with FUZZ_KNOWN_BUGS=ignore"
+fi
+
+set +e
+cargo fuzz run --fuzz-dir fuzz "$target" "$work" "fuzz/corpus/$target" -- \
+  -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=4096 \
+  -print_final_stats=1 "$@" >"$log" 2>&1
+rc=$?
+set -e
+
+execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
+tail -n 3 "$log" | grep -v '^stat::' || true
+grep '^stat::' "$log" || true
+echo "fuzz.sh: $target: ${execs:-?} executions in $secs s, corpus $(ls "$work" | wc -l) entries (+ $(ls "fuzz/corpus/$target" | wc -l) seeds)"
+if [ ${#failed_regressions[@]} -gt 0 ]; then
+  echo "fuzz.sh: ${#failed_regressions[@]} regression input(s) FAILED (bugs in the FMU, see docs/robustness.md); reproduce with" >&2
+  echo "  RUSTC_BOOTSTRAP=1 FUZZ_TRACE=1 $bin ${failed_regressions[0]}" >&2
+  [ $rc -ne 0 ] || rc=1
+fi
+if [ $rc -ne 0 ]; then
+  echo "fuzz.sh: the fuzzer FAILED (exit $rc); its output ($log), last 60 lines:" >&2
+  tail -n 60 "$log" >&2
+  ls -1 "fuzz/artifacts/$target" >&2 || true
+  echo "reproduce: RUSTC_BOOTSTRAP=1 FUZZ_TRACE=1 cargo fuzz run --fuzz-dir fuzz $target fuzz/artifacts/$target/<file>" >&2
+  exit $rc
+fi

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Leak check of the shipped FMU binary under valgrind: tests/leak/leak_cycles.c dlopens
+# binaries/linux64/HydraulicDamper.so from target/fmu/HydraulicDamper.fmu and runs CYCLES
+# instantiate / parameters + inputs / steps / FMU state get-serialize-deserialize-set-free /
+# free cycles. Fails (non-zero exit) on any "definitely lost" or "indirectly lost" byte, on any
+# other valgrind error (invalid read/write, uninitialised value) and on any unexpected status.
+# Usage: scripts/leakcheck.sh [cycles=1000]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cycles=${1:-1000}
+
+command -v valgrind >/dev/null || { echo "leakcheck.sh: valgrind missing (scripts/setup.sh installs it)" >&2; exit 2; }
+command -v gcc >/dev/null || { echo "leakcheck.sh: gcc missing" >&2; exit 2; }
+
+cargo run -q -p build-fmu --release >/dev/null
+fmu=target/fmu/HydraulicDamper.fmu
+work=target/leakcheck
+rm -rf "$work"
+mkdir -p "$work/fmu"
+python3 - "$fmu" "$work/fmu" <<'PY'
+import sys, zipfile
+zipfile.ZipFile(sys.argv[1]).extractall(sys.argv[2])
+PY
+so=$work/fmu/binaries/linux64/HydraulicDamper.so
+guid=$(python3 - "$work/fmu/modelDescription.xml" <<'PY'
+import sys, xml.etree.ElementTree as ET
+print(ET.parse(sys.argv[1]).getroot().attrib["guid"])
+PY
+)
+gcc -std=c11 -O1 -g -Wall -Wextra -Werror -o "$work/leak_cycles" tests/leak/leak_cycles.c -ldl
+
+log=$work/valgrind.log
+t0=$(date +%s)
+set +e
+valgrind --leak-check=full --show-leak-kinds=definite,indirect \
+  --errors-for-leak-kinds=definite,indirect --error-exitcode=99 \
+  --log-file="$log" "$work/leak_cycles" "$so" "$guid" "$cycles"
+rc=$?
+set -e
+t1=$(date +%s)
+
+sed -n '/HEAP SUMMARY/,$p' "$log" | sed 's/^==[0-9]*== //'
+echo "leakcheck.sh: $cycles cycles under valgrind in $((t1 - t0)) s, exit $rc (log: $log)"
+if [ $rc -ne 0 ]; then
+  echo "leakcheck.sh: FAILED" >&2
+  grep -E "definitely lost|indirectly lost|Invalid|uninitialised|ERROR SUMMARY" "$log" >&2 || true
+  exit 1
+fi
+# Belt and braces: the summary itself must show no definite or indirect loss.
+if grep -E "(definitely|indirectly) lost: [1-9]" "$log" >/dev/null; then
+  echo "leakcheck.sh: FAILED: definite or indirect loss" >&2
+  exit 1
+fi
+echo "leakcheck.sh: OK: no definitely or indirectly lost bytes, no valgrind errors"
