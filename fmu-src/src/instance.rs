@@ -352,6 +352,12 @@ fn set_real_param(p: &mut Params, vr: Vr, x: f64) {
 /// Checks a whole parameter set: each variable's range and the cross-checks, and that every
 /// derived quantity is finite and positive. Returns the derived quantities.
 pub fn check_params(p: &Params) -> Result<Derived, String> {
+    check_param_ranges(p)?;
+    check_cross(p)
+}
+
+/// Each parameter in its own allowed range.
+pub fn check_param_ranges(p: &Params) -> Result<(), String> {
     for v in variables::VARIABLES {
         if v.causality != Causality::Parameter {
             continue;
@@ -372,6 +378,11 @@ pub fn check_params(p: &Params) -> Result<Derived, String> {
             }
         }
     }
+    Ok(())
+}
+
+/// The checks that involve several parameters, and the derived values.
+fn check_cross(p: &Params) -> Result<Derived, String> {
     if p.a_r >= p.a_p {
         return Err(format!(
             "parameter A_R = {} m2 must be smaller than A_P = {} m2 (the rod is inside the piston); allowed A_R in (0, A_P)",
@@ -441,6 +452,13 @@ fn gas_checked(p: &Params, s: f64) -> Option<GasOut> {
     let g = physics::gas(p, s);
     // x·0 is 0 for finite x and NaN otherwise: one comparison checks them all.
     ((g.p30 + g.f_gas + g.dp30_ds) * 0.0 == 0.0).then_some(g)
+}
+
+/// The inputs' validity for a parameter set that passed [`check_params`].
+pub fn check_inputs(p: &Params, d: &Derived, s: f64, v: f64) -> Result<(), String> {
+    gas_checked(p, s).ok_or_else(|| gas_error(p, s))?;
+    damp_checked(p, d, v).ok_or_else(|| damp_error(p, d, v))?;
+    Ok(())
 }
 
 /// Why `s` was refused (the cold path).
@@ -1097,6 +1115,12 @@ impl Instance {
                     let (ds, dv) = me.partials(v)?;
                     ds * me.model.ds[0] + dv * me.model.dv[0]
                 };
+                if !x.is_finite() {
+                    return Err(Failure::error(format!(
+                        "the derivative of {} overflows for the input derivatives set (ds_rel/dt = {}, dv_rel/dt = {}); use smaller input derivatives",
+                        v.name, me.model.ds[0], me.model.dv[0]
+                    )));
+                }
                 vals.push(x);
             }
             out.copy_from_slice(&vals);
@@ -1170,6 +1194,11 @@ impl Instance {
                     "currentCommunicationPoint = {t} s but the FMU is at t = {time} s"
                 )));
             }
+            if !(t + h).is_finite() {
+                return Err(Failure::error(format!(
+                    "the step from t = {t} s by {h} s overflows the time"
+                )));
+            }
             if let Some(stop) = stop_time {
                 if t + h > stop + tol {
                     return Err(Failure::error(format!(
@@ -1211,6 +1240,11 @@ impl Instance {
             if !c.energy.is_finite() {
                 return Err(Failure::error(format!(
                     "the dissipated energy overflows over a step of {h} s"
+                )));
+            }
+            if !(c.ds.iter().chain(&c.dv).all(|x| x.is_finite())) {
+                return Err(Failure::error(format!(
+                    "the input derivatives overflow when extrapolated over a step of {h} s"
                 )));
             }
             let extrapolated = |e: String| Failure::error(format!("extrapolated {e}"));

@@ -2,7 +2,7 @@
 //! magic, a format version, the FMU's GUID and a checksum, so that a state serialized in one
 //! process restores in another and a corrupt or foreign blob is rejected.
 
-use crate::instance::{check_params, Mode, Model};
+use crate::instance::{check_inputs, check_param_ranges, check_params, Mode, Model};
 use crate::physics::Params;
 use crate::variables;
 
@@ -149,8 +149,12 @@ pub fn decode(b: &[u8]) -> Result<Snapshot, String> {
     if let Some(bad) = y.iter().find(|v| !v.is_finite()) {
         return Err(format!("serialized state holds a non-finite value {bad}"));
     }
+    // Each parameter is in its range in every state (setters enforce it); the cross-checks of
+    // fmi2ExitInitializationMode hold only after initialization.
+    check_param_ranges(&params).map_err(|e| format!("serialized state: {e}"))?;
     if mode != Mode::Instantiated && mode != Mode::InitializationMode {
-        check_params(&params).map_err(|e| format!("serialized state: {e}"))?;
+        let d = check_params(&params).map_err(|e| format!("serialized state: {e}"))?;
+        check_inputs(&params, &d, y[0], y[1]).map_err(|e| format!("serialized state: {e}"))?;
     }
     let model = Model {
         params,
