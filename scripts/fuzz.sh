@@ -46,7 +46,7 @@ failed_regressions=()
 if [ -d "fuzz/regressions/$target" ]; then
   for f in "fuzz/regressions/$target"/*; do
     [ -f "$f" ] || continue
-    if "$bin" "$f" >"fuzz/artifacts/$target/regression.log" 2>&1; then
+    if env -u FUZZ_KNOWN_BUGS "$bin" "$f" >"fuzz/artifacts/$target/regression.log" 2>&1; then
       echo "fuzz.sh: regression $(basename "$f"): ok"
     else
       failed_regressions+=("$f")
@@ -70,18 +70,17 @@ rc=$?
 set -e
 
 execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
-tail -n 3 "$log" | grep -v '^stat::' || true
 grep '^stat::' "$log" || true
 echo "fuzz.sh: $target: ${execs:-?} executions in $secs s, corpus $(ls "$work" | wc -l) entries (+ $(ls "fuzz/corpus/$target" | wc -l) seeds)"
+if [ $rc -ne 0 ]; then
+  echo "fuzz.sh: the fuzzer found a crash (exit $rc); its output ($log), last 60 lines:" >&2
+  tail -n 60 "$log" >&2
+  ls -1 "fuzz/artifacts/$target" >&2 || true
+  echo "reproduce: RUSTC_BOOTSTRAP=1 FUZZ_TRACE=1 $bin fuzz/artifacts/$target/<crash-file>" >&2
+fi
 if [ ${#failed_regressions[@]} -gt 0 ]; then
   echo "fuzz.sh: ${#failed_regressions[@]} regression input(s) FAILED (bugs in the FMU, see docs/robustness.md); reproduce with" >&2
   echo "  RUSTC_BOOTSTRAP=1 FUZZ_TRACE=1 $bin ${failed_regressions[0]}" >&2
-  [ $rc -ne 0 ] || rc=1
+  exit 1
 fi
-if [ $rc -ne 0 ]; then
-  echo "fuzz.sh: the fuzzer FAILED (exit $rc); its output ($log), last 60 lines:" >&2
-  tail -n 60 "$log" >&2
-  ls -1 "fuzz/artifacts/$target" >&2 || true
-  echo "reproduce: RUSTC_BOOTSTRAP=1 FUZZ_TRACE=1 cargo fuzz run --fuzz-dir fuzz $target fuzz/artifacts/$target/<file>" >&2
-  exit $rc
-fi
+exit $rc

@@ -198,6 +198,7 @@ const VRS: &[u32] = &[
     0xDEAD,
     u32::MAX,
     0x8000_0001,
+    117,
 ];
 
 impl Input<'_> {
@@ -344,6 +345,7 @@ fn key(m: &Model) -> Vec<u64> {
     .collect();
     v.push(p.n as u32 as u64);
     v.push(u64::from(p.relief));
+    v.push(u64::from(p.relief_split));
     v.push(m.stop_time.map_or(u64::MAX, f64::to_bits));
     v.push(u64::from(m.stop_time.is_some()));
     v
@@ -418,6 +420,9 @@ enum KnownBug {
     /// fmi2DeSerializeFMUstate accepts non-finite parameters in states of the Instantiated and
     /// InitializationMode states; fmi2SetFMUstate then puts NaN into the model.
     NonFiniteState,
+    /// fmi2DeSerializeFMUstate accepts a state whose state-machine state is Fatal (which
+    /// fmi2GetFMUstate can never produce); fmi2SetFMUstate of it makes the instance Fatal.
+    FatalState,
 }
 
 /// With FUZZ_KNOWN_BUGS=ignore a known bug ends the input quietly instead of being a crash, so
@@ -632,6 +637,14 @@ impl Harness {
                 "{f:?} in state {mode0:?} must be refused with fmi2Error"
             );
         }
+        // Without panic-probe nothing may put an instance into the Fatal state.
+        if mode1 == Mode::Fatal && mode0 != Mode::Fatal {
+            if f == F::FmuState && known_bug(KnownBug::FatalState) {
+                self.stop = true;
+            } else {
+                panic!("{f:?} (status {st}) put the instance into the Fatal state");
+            }
+        }
         // The model never holds a non-finite number (everything is validated on the way in).
         if !model_finite(&model1) {
             let class = match f {
@@ -647,10 +660,14 @@ impl Harness {
         }
         match st {
             S_ERROR => {
+                let want = if mode0 == Mode::Fatal {
+                    Mode::Fatal
+                } else {
+                    Mode::Error
+                };
                 assert_eq!(
-                    mode1,
-                    Mode::Error,
-                    "{f:?}: fmi2Error must lead to the Error state"
+                    mode1, want,
+                    "{f:?}: fmi2Error in {mode0:?} must lead to {want:?}"
                 );
                 assert_eq!(
                     key(&model0),
@@ -817,10 +834,14 @@ impl Harness {
                     assert_eq!(st, S_ERROR);
                 }
                 if st == S_OK {
-                    let relief = self.slots[s].inst().model().params.relief;
+                    let p = self.slots[s].inst().model().params;
                     for (&vr, &x) in vrs.iter().zip(&out) {
-                        assert_eq!(vr, 111, "fmi2GetBoolean OK for vr {vr}");
-                        assert_eq!(x, fmi2Boolean::from(relief));
+                        let want = match vr {
+                            111 => p.relief,
+                            116 => p.relief_split,
+                            _ => panic!("fmi2GetBoolean OK for vr {vr}"),
+                        };
+                        assert_eq!(x, fmi2Boolean::from(want), "Boolean vr {vr}");
                     }
                 }
             }
@@ -865,9 +886,17 @@ impl Harness {
                     assert_eq!(st, S_ERROR);
                 }
                 if st == S_OK {
-                    if let Some(&x) = vals.last() {
-                        assert_eq!(self.slots[s].inst().model().params.relief, x != 0);
-                        assert!(vrs.iter().all(|&v| v == 111));
+                    let p = self.slots[s].inst().model().params;
+                    for (k, (&vr, &x)) in vrs.iter().zip(&vals).enumerate() {
+                        if vrs[k + 1..].contains(&vr) {
+                            continue; // the last value of a value reference counts
+                        }
+                        let got = match vr {
+                            111 => p.relief,
+                            116 => p.relief_split,
+                            _ => panic!("fmi2SetBoolean OK for vr {vr}"),
+                        };
+                        assert_eq!(got, x != 0, "Boolean vr {vr} not stored as given");
                     }
                 }
             }
@@ -1378,7 +1407,7 @@ impl Harness {
                 b[at..at + 8].copy_from_slice(&inp.f64().to_le_bytes());
             }
             4 => {
-                b[167] = inp.u8() % 3;
+                b[167] = inp.u8() % 5;
                 b[248] = inp.u8() % 3;
                 b[249..253].copy_from_slice(&inp.i32().to_le_bytes());
             }
