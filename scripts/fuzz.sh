@@ -55,11 +55,17 @@ if [ -d "fuzz/regressions/$target" ]; then
   done
 fi
 
-# While reproducers still fail (bugs not fixed yet), the random phase treats those known bugs
-# as the end of an input instead of a crash, so that it keeps looking for new ones.
+# While reproducers still fail (bugs not fixed yet), the random phase treats those known bug
+# classes (and only those) as the end of an input instead of a crash, so that it keeps looking
+# for new bugs.
 if [ ${#failed_regressions[@]} -gt 0 ]; then
-  export FUZZ_KNOWN_BUGS=ignore
-  echo "fuzz.sh: known bugs not fixed yet: fuzzing with FUZZ_KNOWN_BUGS=ignore"
+  classes=$(for f in "${failed_regressions[@]}"; do
+    FUZZ_KNOWN_BUGS=all "$bin" "$f" 2>&1 | sed -n 's/^call_sequence: known bug \([A-Za-z]*\) hit.*/\1/p'
+  done | sort -u | paste -sd, -)
+  if [ -n "$classes" ]; then
+    export FUZZ_KNOWN_BUGS=$classes
+    echo "fuzz.sh: known bugs not fixed yet: fuzzing with FUZZ_KNOWN_BUGS=$classes"
+  fi
 fi
 
 set +e

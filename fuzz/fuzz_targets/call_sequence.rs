@@ -404,7 +404,7 @@ struct Slot {
 struct Harness {
     slots: [Slot; 2],
     blobs: Vec<Vec<u8>>,
-    /// Set when a known bug was hit with FUZZ_KNOWN_BUGS=ignore: the rest of the input is skipped.
+    /// Set when a known bug listed in FUZZ_KNOWN_BUGS was hit: the rest of the input is skipped.
     stop: bool,
 }
 
@@ -423,21 +423,27 @@ enum KnownBug {
     /// fmi2DeSerializeFMUstate accepts a state whose state-machine state is Fatal (which
     /// fmi2GetFMUstate can never produce); fmi2SetFMUstate of it makes the instance Fatal.
     FatalState,
+    /// fmi2SerializeFMUstate writes a state that fmi2DeSerializeFMUstate refuses (a state got in
+    /// the Error state entered from Instantiated, whose parameters were never cross-checked).
+    UndeserializableState,
 }
 
-/// With FUZZ_KNOWN_BUGS=ignore a known bug ends the input quietly instead of being a crash, so
-/// that a long run keeps looking for other bugs while the known ones are not fixed yet.
+/// FUZZ_KNOWN_BUGS=FatalState,StepOverflow (names of [`KnownBug`], or `all`) makes those known
+/// bugs end an input quietly instead of being a crash, so that a run keeps looking for other
+/// bugs while the known ones are not fixed yet (scripts/fuzz.sh sets it from the reproducers
+/// that still fail).
 fn known_bug(b: KnownBug) -> bool {
-    static IGNORE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    static LIST: std::sync::OnceLock<String> = std::sync::OnceLock::new();
     static SEEN: std::sync::Mutex<u8> = std::sync::Mutex::new(0);
-    let ignore =
-        *IGNORE.get_or_init(|| std::env::var("FUZZ_KNOWN_BUGS").is_ok_and(|v| v == "ignore"));
+    let list = LIST.get_or_init(|| std::env::var("FUZZ_KNOWN_BUGS").unwrap_or_default());
+    let name = format!("{b:?}");
+    let ignore = list == "all" || list.split(',').any(|x| x.trim() == name);
     if ignore {
         let mut seen = SEEN.lock().unwrap();
         let bit = 1u8 << (b as u8);
         if *seen & bit == 0 {
             *seen |= bit;
-            eprintln!("call_sequence: known bug {b:?} hit (ignored: FUZZ_KNOWN_BUGS=ignore)");
+            eprintln!("call_sequence: known bug {name} hit (ignored: FUZZ_KNOWN_BUGS)");
         }
     }
     ignore
@@ -1032,7 +1038,7 @@ impl Harness {
                         "wrote past the state"
                     );
                     if let Err(e) = state::decode(&buf[..state::SIZE]) {
-                        if known_bug(KnownBug::StepOverflow) {
+                        if known_bug(KnownBug::UndeserializableState) {
                             self.stop = true;
                             return;
                         }
