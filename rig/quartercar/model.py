@@ -282,11 +282,21 @@ def harmonic_balance_state(model, force, omega: float, X: float, max_iter: int =
 
     # z_max: largest relative amplitude tried (keep the gas volume V0 + A_R z positive)
     lo, hi = math.log(abs(X) * 1e-6), math.log(min(max(abs(X) * 1e3, 0.05), z_max))
-    g_lo = solve(math.exp(lo))[2] - math.exp(lo)
-    g_hi = solve(math.exp(hi))[2] - math.exp(hi)
-    if g_lo * g_hi > 0:  # no bracket: fall back to the undamped-damper guess at small amplitude
-        Zm = math.exp(lo) if abs(g_lo) < abs(g_hi) else math.exp(hi)
+    # scan upwards and take the smallest-amplitude root (the branch reached from small motions)
+    n_scan = 24
+    grid = [lo + (hi - lo) * i / n_scan for i in range(n_scan + 1)]
+    g_prev = solve(math.exp(grid[0]))[2] - math.exp(grid[0])
+    bracket = None
+    for a, b in zip(grid[:-1], grid[1:]):
+        g_b = solve(math.exp(b))[2] - math.exp(b)
+        if (g_prev > 0) != (g_b > 0):
+            bracket = (a, b, g_prev)
+            break
+        g_prev = g_b
+    if bracket is None:  # no root: take the small-amplitude end
+        Zm = math.exp(lo)
     else:
+        lo, hi, g_lo = bracket
         for _ in range(max_iter):
             mid = 0.5 * (lo + hi)
             g = solve(math.exp(mid))[2] - math.exp(mid)

@@ -68,12 +68,14 @@ class Reference:
                 ev = []
                 lo = self.kinks[reg - 1] if reg > 0 else None
                 hi = self.kinks[reg] if reg < len(self.kinks) else None
+                # a tiny hysteresis (1e-12 m/s; the RHS is continuous) keeps a trajectory resting
+                # exactly on a kink (e.g. v_rel = 0 at rest) from re-triggering zero-length pieces
                 if lo is not None:
-                    g = (lambda tt, yy, k=lo: self._rel(tt, yy)[1] - k)
+                    g = (lambda tt, yy, k=lo - 1e-12: self._rel(tt, yy)[1] - k)
                     g.terminal, g.direction = True, -1
                     ev.append(("lo", g))
                 if hi is not None:
-                    g = (lambda tt, yy, k=hi: self._rel(tt, yy)[1] - k)
+                    g = (lambda tt, yy, k=hi + 1e-12: self._rel(tt, yy)[1] - k)
                     g.terminal, g.direction = True, 1
                     ev.append(("hi", g))
                 sol = solve_ivp(self.rhs, (t, tb), y, method=self.method, jac=self.jac, rtol=self.rtol,
@@ -87,8 +89,6 @@ class Reference:
                 hit = [name for (name, _), te in zip(ev, sol.t_events) if len(te)]
                 if sol.status == 1 and hit:
                     reg += 1 if hit[0] == "hi" else -1
-                    if t_new <= t:  # zero-length piece (grazing): step the region only
-                        pass
                 t = t_new if sol.status == 1 else tb
             reg = self.region(self._rel(t, y)[1])
         return y, segs

@@ -79,6 +79,7 @@ class SteadyResult:
     n_rejected: int
     n_evals: int
     wall_s: float
+    status: str = ""  # "steady", "not steady (t_max reached)" or "failed: <reason>"
 
     def as_dict(self):
         return asdict(self)
@@ -110,7 +111,24 @@ def mpe_extrapolate(samples, scales):
     return (y * scales).tolist() if np.all(np.isfinite(y)) else None
 
 
-def steady_state(model, damper, f_hz: float, X: float = 1.86e-3, *, tol: float = 1e-3,
+def steady_state(model, damper, f_hz: float, X: float = 1.86e-3, **kw) -> SteadyResult:
+    """Steady-state harmonic response (see :func:`_steady_state`). If the integration leaves the
+    model's domain (gas volume V0 + A_R s_rel -> 0, e.g. an almost undamped resonance growing
+    without bound) the point is returned with NaN amplitudes, steady=False and the reason in
+    ``status``."""
+    wall0 = time.perf_counter()
+    try:
+        return _steady_state(model, damper, f_hz, X, **kw)
+    except (RuntimeError, ValueError, ZeroDivisionError, OverflowError) as e:
+        nan = float("nan")
+        vals = {k: nan for k in SteadyResult.__dataclass_fields__}
+        vals.update(freq_hz=f_hz, steady=False, status=f"failed: {e}", window_periods=0,
+                    n_extrapolations=0, n_steps=0, n_rejected=0, n_evals=0,
+                    wall_s=time.perf_counter() - wall0)
+        return SteadyResult(**vals)
+
+
+def _steady_state(model, damper, f_hz: float, X: float = 1.86e-3, *, tol: float = 1e-3,
                  window_min: float = 0.2, settle_periods: int = 3, settle_min: float = 0.3,
                  t_max: float = 60.0, rtol: float = 1e-6, atol_rel: float = 1e-6,
                  accelerate: bool = True, max_extrapolations: int = 8, y0=None) -> SteadyResult:
@@ -220,4 +238,5 @@ def steady_state(model, damper, f_hz: float, X: float = 1.86e-3, *, tol: float =
         valve_open_frac=float(np.mean(outs[:, 3] != 0)),
         residual=residual, amp_change=amp_change, n_extrapolations=n_extrap,
         n_steps=sim.n_accepted, n_rejected=sim.n_rejected, n_evals=sim.n_evals,
-        wall_s=time.perf_counter() - wall0)
+        wall_s=time.perf_counter() - wall0,
+        status="steady" if steady else "not steady (t_max reached)")

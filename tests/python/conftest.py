@@ -61,3 +61,12 @@ def new_slave(hd_lib, hd_model_description):
     yield make
     for s in made:
         s.free()
+
+
+# ---- quarter-car rig (tests/python/test_rig_*.py) --------------------------------------------
+# The rig package lives in rig/quartercar; make it importable without installing it.
+import sys as _sys  # noqa: E402
+
+_RIG = str(ROOT / "rig")
+if _RIG not in _sys.path:
+    _sys.path.insert(0, _RIG)
