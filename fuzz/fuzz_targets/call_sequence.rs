@@ -426,6 +426,9 @@ enum KnownBug {
     /// fmi2SerializeFMUstate writes a state that fmi2DeSerializeFMUstate refuses (a state got in
     /// the Error state entered from Instantiated, whose parameters were never cross-checked).
     UndeserializableState,
+    /// fmi2SetReal's fast path for inputs in stepComplete checks only the last value of a
+    /// value reference given twice: [s_rel, s_rel] = [NaN, 0.01] returns fmi2OK.
+    OverwrittenBadInput,
 }
 
 /// FUZZ_KNOWN_BUGS=FatalState,StepOverflow (names of [`KnownBug`], or `all`) makes those known
@@ -1230,6 +1233,10 @@ impl Harness {
             for (k, (&vr, &x)) in vrs.iter().zip(vals).enumerate() {
                 let v = variables::lookup(vr).expect("fmi2SetReal OK for an unknown vr");
                 assert_eq!(v.ty, Type::Real);
+                if !x.is_finite() && known_bug(KnownBug::OverwrittenBadInput) {
+                    self.stop = true;
+                    return;
+                }
                 assert!(x.is_finite(), "fmi2SetReal accepted {} = {x}", v.name);
                 assert!(
                     v.causality == Causality::Input
