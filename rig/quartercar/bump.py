@@ -30,8 +30,20 @@ def peaks_of(t, y):
 
 
 def transient(damper, road=None, model=None, t_end: float = 3.0, dt_out: float = 1e-4,
-              rtol: float = 1e-7, atol_rel: float = 1e-7, y0=None) -> TransientResult:
-    """Integrate from rest (or y0) with the FMU damper; states sampled every dt_out (cubic Hermite)."""
+              rtol: float = 1e-7, atol_rel: float = 1e-7, y0=None, coupling: str = "dopri",
+              step: float | None = None) -> TransientResult:
+    """Integrate from rest (or y0) with the FMU damper; states sampled every dt_out (cubic Hermite).
+
+    ``coupling="dopri"`` (default): error-controlled Dormand-Prince coupling (rtol, atol_rel).
+    Any scheme of :mod:`quartercar.implicit` (``"ros34pw2"``, ``"ros2"``, ``"zoh"``, ``"rk4"``):
+    fixed communication step ``step`` [s] (docs/coupling.md).
+    """
+    if coupling != "dopri":
+        from .implicit import transient as fixed_step_transient
+        if step is None:
+            raise ValueError(f"coupling={coupling!r} needs a fixed communication step (step=...)")
+        return fixed_step_transient(damper, road, model, h=step, scheme=coupling, t_end=t_end, dt_out=dt_out,
+                                    y0=y0)
     wall0 = time.perf_counter()
     road = road or Bump()
     model = model or QuarterCar()
