@@ -966,6 +966,9 @@ impl Instance {
         }
         let (mut s, mut v) = (self.model.s_rel, self.model.v_rel);
         for (&vr, &x) in vrs.iter().zip(vals) {
+            if !x.is_finite() {
+                return None;
+            }
             match vr {
                 1 => s = x,
                 2 => v = x,

@@ -152,7 +152,15 @@ pub fn decode(b: &[u8]) -> Result<Snapshot, String> {
     // Each parameter is in its range in every state (setters enforce it); the cross-checks of
     // fmi2ExitInitializationMode hold only after initialization.
     check_param_ranges(&params).map_err(|e| format!("serialized state: {e}"))?;
-    if mode != Mode::Instantiated && mode != Mode::InitializationMode {
+    if mode == Mode::Fatal {
+        return Err("serialized state claims the Fatal state, which no FMU state can hold".into());
+    }
+    // Before and during initialization, and in the Error state (reachable from there), only
+    // the per-parameter ranges hold; after initialization the whole set and the inputs do.
+    if !matches!(
+        mode,
+        Mode::Instantiated | Mode::InitializationMode | Mode::Error
+    ) {
         let d = check_params(&params).map_err(|e| format!("serialized state: {e}"))?;
         check_inputs(&params, &d, y[0], y[1]).map_err(|e| format!("serialized state: {e}"))?;
     }
