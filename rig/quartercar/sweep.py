@@ -84,6 +84,24 @@ def run_point(case: Case, f_hz: float, fmu_path: str, options: dict | None = Non
 
 
 # --------------------------------------------------------------------------- sweeps
+def _run_points(items, fmu_path, options):
+    """One Dask task: the points [(index, case, frequency), ...] in turn -> [(index, row), ...]."""
+    return [(i, run_point(c, f, fmu_path, options)) for i, c, f in items]
+
+
+def _chunks(order, n_workers):
+    """Split ``order`` into consecutive chunks of decreasing size (guided self-scheduling: what
+    remains / (2 n_workers), down to 1). Dask costs a few ms of scheduler and
+    worker CPU per task, 5-15 % of a 20-90 ms point; ~8 chunks per worker pay it rarely while the
+    last, single-point chunks keep the workers' finishing times within about one point."""
+    out, k, n = [], 0, len(order)
+    while k < n:
+        size = max(1, -(-(n - k) // (2 * n_workers)))
+        out.append(order[k:k + size])
+        k += size
+    return out
+
+
 def _ensure_worker_path():
     """Local worker processes must import this package: put its parent on PYTHONPATH."""
     here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -118,15 +136,18 @@ def sweep(cases, freqs, fmu_path: str, n_workers: int = 1, scheduler: str | None
                                    dashboard_address=None)
             client = Client(cluster)
         try:
-            # most expensive first (high frequencies, relief cases) for better load balance
+            # high frequencies first; points grouped into chunks of decreasing size
             order = sorted(range(len(tasks)), key=lambda i: -tasks[i][2])
+            nw = max(1, sum(client.nthreads().values()))
             futs = {}
-            for i in order:
-                ci, c, f = tasks[i]
-                futs[client.submit(run_point, c, f, fmu_path, options, pure=False)] = ci
-            for fut in tqdm(as_completed(futs), total=len(futs), desc=desc, disable=not progress,
-                            file=sys.stderr):
-                rows.append((futs[fut], fut.result()))
+            for chunk in _chunks(order, nw):
+                items = [(i, tasks[i][1], tasks[i][2]) for i in chunk]
+                futs[client.submit(_run_points, items, fmu_path, options, pure=False)] = len(items)
+            with tqdm(total=len(tasks), desc=desc, disable=not progress, file=sys.stderr) as bar:
+                for fut in as_completed(futs):
+                    for i, row in fut.result():
+                        rows.append((tasks[i][0], row))
+                    bar.update(futs[fut])
         finally:
             client.close()
             if cluster is not None:
