@@ -2,20 +2,26 @@
 # Runs all benchmarks and prints one table: name, measured, goal, met?
 #
 #   scripts/bench.sh            criterion (cargo bench -p hydraulic-damper), instruction counts
-#                               under valgrind/callgrind if installed, and the Python rig
-#                               benchmark benchmarks/bench_sweep.py if it exists
+#                               under valgrind/callgrind if installed (with the per-function
+#                               breakdown of one FMI step from callgrind_annotate), and every
+#                               Python benchmark benchmarks/bench_*.py (bench_sweep.py: the rig's
+#                               bump, the Fig. 6/7 sweep serial / 1 / 2 Dask workers / reference,
+#                               accuracy, cost vs simulated time)
 #
 # Rows:
 #   bare_force             median ns of physics::damping + physics::gas (criterion)
 #   fmi_step               median ns of fmi2SetReal(2) + fmi2DoStep + fmi2GetReal(f) (criterion)
 #   fmi_step/bare (time)   ratio of the two medians                       goal <= 1.5
 #   fmi_step/bare (instr)  ratio of instructions per iteration (callgrind) goal <= 1.5
-#   bench_sweep.py rows    whatever that script reports as "BENCH <name> <value> <goal> <met>"
+#   benchmarks/bench_*.py  whatever each script reports as "BENCH <name> <value> <goal> <met>"
 #
+# Sets up a fresh clone first (scripts/setup.sh: packages, .venv, the FMU).
 # Timings depend on the machine and its load; the callgrind ratio does not (it counts instructions).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
+# a fresh clone: Debian packages, .venv, and target/fmu/HydraulicDamper.fmu built from this source
+bash scripts/setup.sh
 OUT="$(mktemp -d)"
 trap 'rm -rf "$OUT"' EXIT
 GOAL=1.5
@@ -46,6 +52,16 @@ if command -v valgrind >/dev/null && [[ -n "$BIN" ]]; then
     }
     ib=$(per_iter bare)
     if_=$(per_iter fmi)
+    # per-function self cost of one iteration: difference of the two runs' callgrind_annotate
+    if command -v callgrind_annotate >/dev/null; then
+        echo
+        echo "callgrind: instructions per FMI step by function (self cost, 20k - 10k iterations)"
+        for n in a b; do callgrind_annotate --threshold=100 "$OUT/cg.fmi.$n" >"$OUT/cga.$n" 2>/dev/null || true; done
+        awk '/\(.*%\) /{ c = $1; gsub(",", "", c); f = $0; sub(/^[^)]*\) +/, "", f); sub(/ \[.*$/, "", f); sub(/^[^:]*:/, "", f)
+                       if (FILENAME ~ /cga.a$/) a[f] += c; else b[f] += c; k[f] = 1 }
+             END { for (f in k) { d = (b[f] - a[f]) / 10000; if (d >= 0.5) printf "%8.1f  %s\n", d, f } }' \
+            "$OUT/cga.a" "$OUT/cga.b" | grep -v "PROGRAM TOTALS" | sort -rn || true
+    fi
     iratio=$(awk -v a="$if_" -v b="$ib" 'BEGIN { printf "%.2f", a / b }')
     rows+=("bare_force (callgrind)|${ib} instr/iter|-|-")
     rows+=("fmi_step (callgrind)|${if_} instr/iter|-|-")
@@ -54,28 +70,32 @@ else
     rows+=("callgrind ratio|skipped (valgrind not installed)|<= ${GOAL}x|-")
 fi
 
-# ---- the Python rig benchmark ------------------------------------------------------------------
-if [[ -f benchmarks/bench_sweep.py ]]; then
-    PY="$ROOT/.venv/bin/python"
-    [[ -x "$PY" ]] || PY=python3
-    if "$PY" benchmarks/bench_sweep.py 2>&1 | tee "$OUT/sweep.txt"; then :; else
-        rows+=("bench_sweep.py|failed (exit code)|-|NO")
+# ---- the Python benchmarks (benchmarks/bench_*.py) --------------------------------------------
+PY="$ROOT/.venv/bin/python"
+[[ -x "$PY" ]] || PY=python3
+shopt -s nullglob
+pys=(benchmarks/bench_*.py)
+[[ ${#pys[@]} -gt 0 ]] || rows+=("benchmarks/bench_*.py|none present|-|-")
+for script in "${pys[@]}"; do
+    b=$(basename "$script" .py)
+    echo
+    echo "==== $script"
+    if PYTHONPATH="$ROOT/rig${PYTHONPATH:+:$PYTHONPATH}" "$PY" "$script" 2>&1 | tee "$OUT/$b.txt"; then :; else
+        rows+=("${b}.py|failed (exit code)|-|NO")
     fi
     # Lines "BENCH <name> <measured> <goal> <met>" become rows; others are only shown above.
     while read -r _ name measured goal ok; do
         rows+=("${name}|${measured}|${goal}|${ok}")
-    done < <(grep -E "^BENCH " "$OUT/sweep.txt" || true)
-else
-    rows+=("bench_sweep.py|not present|-|-")
-fi
+    done < <(grep -E "^BENCH " "$OUT/$b.txt" || true)
+done
 
 # ---- the table ---------------------------------------------------------------------------------
 echo
-printf '%-32s %-26s %-10s %s\n' "name" "measured" "goal" "met?"
-printf '%-32s %-26s %-10s %s\n' "----" "--------" "----" "----"
+printf '%-40s %-22s %-11s %s\n' "name" "measured" "goal" "met?"
+printf '%-40s %-22s %-11s %s\n' "----" "--------" "----" "----"
 for r in "${rows[@]}"; do
     IFS='|' read -r n m g ok <<<"$r"
-    printf '%-32s %-26s %-10s %s\n' "$n" "$m" "$g" "$ok"
+    printf '%-40s %-22s %-11s %s\n' "$n" "$m" "$g" "$ok"
 done
 echo
 echo "machine: $(nproc) CPUs, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')"
