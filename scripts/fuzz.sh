@@ -26,9 +26,8 @@ if ! cargo fuzz --version >/dev/null 2>&1; then
   cargo install cargo-fuzz --locked
 fi
 # fmi-sys generates its bindings with bindgen, which needs libclang (scripts/setup.sh installs it).
-if ! ldconfig -p 2>/dev/null | grep -q libclang; then
-  echo "fuzz.sh: libclang not found: run scripts/setup.sh (apt-get install libclang-dev)" >&2
-  exit 2
+if ! { /sbin/ldconfig -p 2>/dev/null | grep -q libclang || ls /usr/lib/llvm-*/lib/libclang*.so* >/dev/null 2>&1; }; then
+  echo "fuzz.sh: warning: libclang not found (fmi-sys's bindgen needs it): run scripts/setup.sh" >&2
 fi
 
 work=fuzz/corpus-work/$target
