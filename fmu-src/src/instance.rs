@@ -297,6 +297,8 @@ impl Cache {
 
 pub struct Instance {
     name: String,
+    /// This build's GUID, computed once (it tags serialized FMU states).
+    guid: String,
     logger: Option<Box<dyn Logger>>,
     log_mask: u8,
     mode: Mode,
@@ -503,6 +505,7 @@ impl Instance {
     ) -> Instance {
         Instance {
             name: name.to_string(),
+            guid: variables::guid(),
             logger,
             log_mask: if logging_on {
                 STATUS_BITS | DEBUG_BITS
@@ -1369,7 +1372,7 @@ impl Instance {
 
     pub fn serialize(&mut self, handle: usize, out: &mut [u8]) -> Status {
         self.run_status(Func::SerializeFMUstate, |me| {
-            let bytes = state::encode(me.slot(handle)?);
+            let bytes = state::encode(me.slot(handle)?, &me.guid);
             if out.len() < bytes.len() {
                 return Err(Failure::error(format!(
                     "buffer of {} bytes is too small: the serialized state takes {} bytes (fmi2SerializedFMUstateSize)",
@@ -1384,7 +1387,7 @@ impl Instance {
 
     pub fn deserialize(&mut self, bytes: &[u8], existing: Option<usize>) -> Result<usize, Status> {
         self.run(Func::DeSerializeFMUstate, |me| {
-            let snap = state::decode(bytes).map_err(Failure::error)?;
+            let snap = state::decode(bytes, &me.guid).map_err(Failure::error)?;
             me.store(existing, snap)
         })
     }

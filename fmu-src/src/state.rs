@@ -4,7 +4,6 @@
 
 use crate::instance::{check_inputs, check_param_ranges, check_params, Mode, Model};
 use crate::physics::Params;
-use crate::variables;
 
 /// What an FMU state holds: the state-machine state and the model data.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,12 +34,13 @@ fn reals(p: &Params) -> [f64; 14] {
     ]
 }
 
-pub fn encode(s: &Snapshot) -> Vec<u8> {
+/// The blob of a state of the FMU with this `guid` (the caller's cached `variables::guid()`).
+pub fn encode(s: &Snapshot, guid: &str) -> Vec<u8> {
     let m = &s.model;
     let mut b = Vec::with_capacity(SIZE);
     b.extend_from_slice(MAGIC);
     b.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    b.extend_from_slice(variables::guid().as_bytes());
+    b.extend_from_slice(guid.as_bytes());
     b.push(s.mode.code());
     for x in reals(&m.params) {
         b.extend_from_slice(&x.to_le_bytes());
@@ -86,7 +86,8 @@ impl Reader<'_> {
     }
 }
 
-pub fn decode(b: &[u8]) -> Result<Snapshot, String> {
+/// The state in a blob, which must come from an FMU with this `guid`.
+pub fn decode(b: &[u8], guid: &str) -> Result<Snapshot, String> {
     if b.len() != SIZE {
         return Err(format!(
             "serialized state has {} bytes; a HydraulicDamper state has exactly {SIZE}",
@@ -107,12 +108,11 @@ pub fn decode(b: &[u8]) -> Result<Snapshot, String> {
             "serialized state has format version {version}; this FMU reads version {FORMAT_VERSION}"
         ));
     }
-    let guid: [u8; GUID_LEN] = r.take();
-    if guid != variables::guid().as_bytes()[..GUID_LEN] {
+    let theirs: [u8; GUID_LEN] = r.take();
+    if guid.as_bytes() != theirs {
         return Err(format!(
-            "serialized state belongs to an FMU with GUID {}, not {}",
-            String::from_utf8_lossy(&guid),
-            variables::guid()
+            "serialized state belongs to an FMU with GUID {}, not {guid}",
+            String::from_utf8_lossy(&theirs)
         ));
     }
     let [code] = r.take();
@@ -181,6 +181,7 @@ pub fn decode(b: &[u8]) -> Result<Snapshot, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::variables;
 
     fn sample() -> Snapshot {
         Snapshot {
@@ -202,21 +203,29 @@ mod tests {
     #[test]
     fn round_trip_is_exact() {
         let s = sample();
-        let b = encode(&s);
+        let b = encode(&s, &variables::guid());
         assert_eq!(b.len(), SIZE);
-        assert_eq!(decode(&b).unwrap(), s);
+        assert_eq!(decode(&b, &variables::guid()).unwrap(), s);
     }
 
     #[test]
     fn corrupt_short_and_foreign_blobs_are_rejected() {
-        let b = encode(&sample());
+        let b = encode(&sample(), &variables::guid());
         for i in 0..b.len() {
             let mut c = b.clone();
             c[i] ^= 0x10;
-            assert!(decode(&c).is_err(), "a flipped byte {i} was accepted");
+            assert!(
+                decode(&c, &variables::guid()).is_err(),
+                "a flipped byte {i} was accepted"
+            );
         }
-        assert!(decode(&b[..SIZE - 1]).is_err());
-        assert!(decode(&[]).is_err());
-        assert!(decode(&vec![0u8; SIZE]).is_err());
+        assert!(decode(&b[..SIZE - 1], &variables::guid()).is_err());
+        assert!(decode(&[], &variables::guid()).is_err());
+        assert!(decode(&vec![0u8; SIZE], &variables::guid()).is_err());
+        // A state of another build (another interface, so another GUID) is refused.
+        let other = "{00000000-0000-0000-0000-000000000000}";
+        assert!(decode(&b, other)
+            .unwrap_err()
+            .contains("belongs to an FMU with GUID"));
     }
 }
