@@ -379,7 +379,7 @@ fn guid() -> &'static str {
 }
 
 fn snap_bytes(s: &Snapshot) -> Vec<u8> {
-    state::encode(s)
+    state::encode(s, &hydraulic_damper::variables::guid())
 }
 
 fn fnv1a64(bytes: &[u8]) -> u64 {
@@ -1040,7 +1040,9 @@ impl Harness {
                         buf[state::SIZE..].iter().all(|&b| b == 0x5A),
                         "wrote past the state"
                     );
-                    if let Err(e) = state::decode(&buf[..state::SIZE]) {
+                    if let Err(e) =
+                        state::decode(&buf[..state::SIZE], &hydraulic_damper::variables::guid())
+                    {
                         if known_bug(KnownBug::UndeserializableState) {
                             self.stop = true;
                             return;
@@ -1361,7 +1363,10 @@ impl Harness {
                 if null_ptr { null_mut() } else { &mut h },
             )
         });
-        let decoded = state::decode(if null_buf { &[] } else { &bytes });
+        let decoded = state::decode(
+            if null_buf { &[] } else { &bytes },
+            &hydraulic_damper::variables::guid(),
+        );
         if null_ptr || (null_buf && n > 0) {
             assert_eq!(st, S_ERROR);
         } else if self.slots[s].inst().mode() != Mode::Fatal {
@@ -1381,9 +1386,14 @@ impl Harness {
             }
             // A state that decodes re-encodes to bytes that decode to the same state (unused
             // bytes, such as the stop time without its flag, may differ).
-            let again = state::encode(&snap);
-            let back = state::decode(&again).expect("a re-encoded state decodes");
-            assert_eq!(state::encode(&back), again, "decode/encode round trip");
+            let again = state::encode(&snap, &hydraulic_damper::variables::guid());
+            let back = state::decode(&again, &hydraulic_damper::variables::guid())
+                .expect("a re-encoded state decodes");
+            assert_eq!(
+                state::encode(&back, &hydraulic_damper::variables::guid()),
+                again,
+                "decode/encode round trip"
+            );
             let slot = &mut self.slots[s];
             slot.states.retain(|(x, _)| *x != nh);
             slot.states.push((nh, snap));
