@@ -22,4 +22,4 @@ echo "== fuzz (short, bounded run)"
 bash scripts/fuzz.sh 30
 
 echo "== leak check (short)"
-bash scripts/leakcheck.sh 100
+bash scripts/leakcheck.sh 1000
