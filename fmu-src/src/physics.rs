@@ -28,27 +28,33 @@ pub struct Params {
     pub x_i: f64,
 }
 
+impl Params {
+    /// The paper's values; n = 2, ν = 1 (errata 8); k = k_s, m = m_s (errata 6); relief on, in
+    /// the paper's form (errata 7).
+    pub const DEFAULT: Params = Params {
+        rho: 797.18,
+        cd1: 0.7,
+        cd2: 0.7,
+        a_p: 2.513e-3,
+        a_r: 3.1416e-4,
+        a1: 3.1416e-6,
+        a2: 3.1416e-6,
+        gamma: 1.4,
+        v0: 1.9e-4,
+        p0: 13.7e5,
+        n: 2,
+        relief: true,
+        relief_split: false,
+        nu: 1.0,
+        k: 16000.0,
+        m: 240.0,
+        x_i: 1.86e-3,
+    };
+}
+
 impl Default for Params {
     fn default() -> Self {
-        Params {
-            rho: 797.18,
-            cd1: 0.7,
-            cd2: 0.7,
-            a_p: 2.513e-3,
-            a_r: 3.1416e-4,
-            a1: 3.1416e-6,
-            a2: 3.1416e-6,
-            gamma: 1.4,
-            v0: 1.9e-4,
-            p0: 13.7e5,
-            n: 2,
-            relief: true,
-            relief_split: false,
-            nu: 1.0,
-            k: 16000.0,
-            m: 240.0,
-            x_i: 1.86e-3,
-        }
+        Params::DEFAULT
     }
 }
 

@@ -156,25 +156,7 @@ impl Variable {
     }
 }
 
-const D: Params = Params {
-    rho: 797.18,
-    cd1: 0.7,
-    cd2: 0.7,
-    a_p: 2.513e-3,
-    a_r: 3.1416e-4,
-    a1: 3.1416e-6,
-    a2: 3.1416e-6,
-    gamma: 1.4,
-    v0: 1.9e-4,
-    p0: 13.7e5,
-    n: 2,
-    relief: true,
-    relief_split: false,
-    nu: 1.0,
-    k: 16000.0,
-    m: 240.0,
-    x_i: 1.86e-3,
-};
+const D: Params = Params::DEFAULT;
 
 const fn input(
     vr: Vr,
@@ -578,11 +560,6 @@ mod tests {
                 );
             }
         }
-    }
-
-    #[test]
-    fn starts_of_the_table_equal_the_physics_defaults() {
-        assert_eq!(D, Params::default());
     }
 
     #[test]
