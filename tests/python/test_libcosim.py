@@ -12,9 +12,7 @@ is missing), or the file named by HYDRAULIC_DAMPER_FMU.
 
 import importlib.util
 import math
-import os
 import pathlib
-import subprocess
 
 import numpy as np
 import pytest
@@ -31,17 +29,9 @@ N_STEPS = 400
 
 
 @pytest.fixture(scope="module")
-def fmu_path():
-    env = os.environ.get("HYDRAULIC_DAMPER_FMU")
-    if env:
-        path = pathlib.Path(env)
-        assert path.is_file(), f"HYDRAULIC_DAMPER_FMU={env} does not name a file"
-        return path
-    path = ROOT / "target" / "fmu" / "HydraulicDamper.fmu"
-    if not path.is_file():
-        subprocess.run(["cargo", "run", "-p", "build-fmu", "--release"], cwd=ROOT, check=True)
-    assert path.is_file(), f"{path} missing after `cargo run -p build-fmu --release`"
-    return path
+def fmu_path(hd_fmu_path):
+    """The FMU of conftest.py (built if missing, or $HYDRAULIC_DAMPER_FMU)."""
+    return hd_fmu_path
 
 
 def sampled_input():
