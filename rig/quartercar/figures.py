@@ -91,6 +91,15 @@ def _plot_rows(ax, rows, key, color, style, label, fund_key=None):
         ax.plot(f[~steady], y[~steady], "o", mfc="none", color=color, ms=5)
 
 
+
+def _save(fig, name, out_dir, dpi):
+    """Lay out, write FILENAMES[name] into out_dir, close; returns the path."""
+    fig.tight_layout()
+    path = os.path.join(out_dir, FILENAMES[name])
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
 def sweep_figure(name, rows, out_dir, fmin=0.5, fmax=FMAX_DEFAULT, dpi=130):
     kind, cases, qty = FIGURES[name]
     bc = by_case(rows)
@@ -130,11 +139,7 @@ def sweep_figure(name, rows, out_dir, fmin=0.5, fmax=FMAX_DEFAULT, dpi=130):
         note += "\nopen circles: not steady within the time limit"
     ax.text(0.01, 0.01, note, transform=ax.transAxes, fontsize=7, va="bottom", alpha=0.8)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    path = os.path.join(out_dir, FILENAMES[name])
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return path
+    return _save(fig, name, out_dir, dpi)
 
 
 def bump_figure(name, bumps, out_dir, t_max=3.0, dpi=130):
@@ -163,11 +168,7 @@ def bump_figure(name, bumps, out_dir, t_max=3.0, dpi=130):
     ax.set_title(titles[name], fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    path = os.path.join(out_dir, FILENAMES[name])
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return path
+    return _save(fig, name, out_dir, dpi)
 
 
 def force_velocity_data(fmu_path, overrides=None, v_max=0.05, n=801):
@@ -208,11 +209,7 @@ def force_velocity_figure(data, out_dir, v_max=0.05, dpi=130):
     for a in (a1, a2):
         a.grid(True, which="both", alpha=0.3)
         a.legend(fontsize=8)
-    fig.tight_layout()
-    path = os.path.join(out_dir, FILENAMES["fig_fv"])
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return path
+    return _save(fig, "fig_fv", out_dir, dpi)
 
 
 def write_columns_csv(path, columns: dict):
