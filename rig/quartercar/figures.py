@@ -91,7 +91,6 @@ def _plot_rows(ax, rows, key, color, style, label, fund_key=None):
         ax.plot(f[~steady], y[~steady], "o", mfc="none", color=color, ms=5)
 
 
-
 def _save(fig, name, out_dir, dpi):
     """Lay out, write FILENAMES[name] into out_dir, close; returns the path."""
     fig.tight_layout()
@@ -99,6 +98,7 @@ def _save(fig, name, out_dir, dpi):
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
+
 
 def sweep_figure(name, rows, out_dir, fmin=0.5, fmax=FMAX_DEFAULT, dpi=130):
     kind, cases, qty = FIGURES[name]
