@@ -249,6 +249,7 @@ pub fn bounds(r: Range) -> (Option<f64>, Option<f64>) {
         Range::Positive => (Some(0.0), None),
         Range::UnitInterval => (Some(0.0), Some(1.0)),
         Range::AtLeast(m) => (Some(m), None),
+        Range::Between(lo, hi) => (Some(lo), Some(hi)),
     }
 }
 

@@ -84,6 +84,14 @@ fn real_param(p: &Params, vr: u32) -> Option<f64> {
         x if x == Vr::K as u32 => p.k,
         x if x == Vr::M as u32 => p.m,
         x if x == Vr::XI as u32 => p.x_i,
+        x if x == Vr::PReliefRebound as u32 => p.p_relief_rebound,
+        x if x == Vr::PReliefCompression as u32 => p.p_relief_compression,
+        x if x == Vr::FReliefRebound as u32 => p.f_relief_rebound,
+        x if x == Vr::FReliefCompression as u32 => p.f_relief_compression,
+        x if x == Vr::A1ScaleRebound as u32 => p.a1_scale_rebound,
+        x if x == Vr::A1ScaleCompression as u32 => p.a1_scale_compression,
+        x if x == Vr::A2ScaleRebound as u32 => p.a2_scale_rebound,
+        x if x == Vr::A2ScaleCompression as u32 => p.a2_scale_compression,
         _ => return None,
     })
 }
@@ -104,6 +112,14 @@ fn real_param_mut(p: &mut Params, vr: u32) -> Option<&mut f64> {
         x if x == Vr::K as u32 => &mut p.k,
         x if x == Vr::M as u32 => &mut p.m,
         x if x == Vr::XI as u32 => &mut p.x_i,
+        x if x == Vr::PReliefRebound as u32 => &mut p.p_relief_rebound,
+        x if x == Vr::PReliefCompression as u32 => &mut p.p_relief_compression,
+        x if x == Vr::FReliefRebound as u32 => &mut p.f_relief_rebound,
+        x if x == Vr::FReliefCompression as u32 => &mut p.f_relief_compression,
+        x if x == Vr::A1ScaleRebound as u32 => &mut p.a1_scale_rebound,
+        x if x == Vr::A1ScaleCompression as u32 => &mut p.a1_scale_compression,
+        x if x == Vr::A2ScaleRebound as u32 => &mut p.a2_scale_rebound,
+        x if x == Vr::A2ScaleCompression as u32 => &mut p.a2_scale_compression,
         _ => return None,
     })
 }
@@ -117,40 +133,80 @@ pub fn check_cross(p: &Params) -> Result<Derived, String> {
         ));
     }
     let d = Derived::new(p);
-    let lambda_from = format!(
-        "Cd1 = {}, Cd2 = {}, n = {}, a1 = {} m2, a2 = {} m2, A_R = {} m2, A_P = {} m2",
-        p.cd1, p.cd2, p.n, p.a1, p.a2, p.a_r, p.a_p
-    );
-    let c_from = format!(
-        "rho = {} kg/m3, n = {}, Cd1 = {}, A_P = {} m2, a1 = {} m2",
-        p.rho, p.n, p.cd1, p.a_p, p.a1
-    );
-    let limit_from = format!(
-        "nu = {}, k = {} N/m, X_i = {} m, alpha = {} m2",
-        p.nu, p.k, p.x_i, d.alpha
-    );
     let mk_from = format!("m = {} kg, k = {} N/m", p.m, p.k);
-    let open_from = format!("{limit_from}, {c_from}");
-    for (name, x, from) in [
-        ("lambda", d.lambda, &lambda_from),
-        ("alpha", d.alpha, &lambda_from),
-        ("p12_limit", d.p12_limit, &limit_from),
+    if !(d.two_sqrt_mk.is_finite() && d.two_sqrt_mk > 0.0) {
+        return Err(format!(
+            "the parameters {mk_from} give 2*sqrt(m*k) = {}, which must be finite and > 0 (it under- or overflows); choose parameters of physical magnitude",
+            d.two_sqrt_mk
+        ));
+    }
+    for (dir, name, a1s, a2s, p_set, f_set) in [
         (
-            "the orifice coefficient rho/(2 n^2 Cd1^2)*(A_P/a1)^2",
-            d.c_p12,
-            &c_from,
+            &d.dirs[physics::REBOUND],
+            "rebound",
+            p.a1_scale_rebound,
+            p.a2_scale_rebound,
+            p.p_relief_rebound,
+            p.f_relief_rebound,
         ),
-        ("2*sqrt(m*k)", d.two_sqrt_mk, &mk_from),
         (
-            "the valve-opening velocity sqrt(p12_limit/c)",
-            d.v_open,
-            &open_from,
+            &d.dirs[physics::COMPRESSION],
+            "compression",
+            p.a1_scale_compression,
+            p.a2_scale_compression,
+            p.p_relief_compression,
+            p.f_relief_compression,
         ),
     ] {
-        if !(x.is_finite() && x > 0.0) {
-            return Err(format!(
-                "the parameters {from} give {name} = {x}, which must be finite and > 0 (it under- or overflows); choose parameters of physical magnitude"
-            ));
+        let lambda_from = format!(
+            "Cd1 = {}, Cd2 = {}, n = {}, a1 = {} m2, a2 = {} m2, a1_scale_{name} = {a1s}, a2_scale_{name} = {a2s}, A_R = {} m2, A_P = {} m2",
+            p.cd1, p.cd2, p.n, p.a1, p.a2, p.a_r, p.a_p
+        );
+        let c_from = format!(
+            "rho = {} kg/m3, n = {}, Cd1 = {}, A_P = {} m2, a1 = {} m2, a1_scale_{name} = {a1s}",
+            p.rho, p.n, p.cd1, p.a_p, p.a1
+        );
+        let limit_from = match p.relief_setting {
+            physics::RELIEF_FROM_PRESSURE => {
+                format!("reliefSetting = 2, p_relief_{name} = {p_set} Pa")
+            }
+            physics::RELIEF_FROM_FORCE => format!(
+                "reliefSetting = 3, F_relief_{name} = {f_set} N, alpha_{name} = {} m2",
+                dir.alpha
+            ),
+            _ => format!(
+                "reliefSetting = 1, nu = {}, k = {} N/m, X_i = {} m, alpha_{name} = {} m2",
+                p.nu, p.k, p.x_i, dir.alpha
+            ),
+        };
+        let open_from = format!("{limit_from}, {c_from}");
+        for (what, x, from) in [
+            ("lambda", dir.lambda, &lambda_from),
+            ("alpha", dir.alpha, &lambda_from),
+            ("the relief limit p12_limit", dir.p12_limit, &limit_from),
+            (
+                "the orifice coefficient rho/(2 n^2 Cd1^2)*(A_P/a1)^2",
+                dir.c_p12,
+                &c_from,
+            ),
+            (
+                "the valve-opening velocity sqrt(p12_limit/c)",
+                dir.v_open,
+                &open_from,
+            ),
+        ] {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(format!(
+                    "the parameters {from} give {what} = {x} in {name}, which must be finite and > 0 (it under- or overflows); choose parameters of physical magnitude"
+                ));
+            }
+        }
+        for (what, x) in [("q_open", dir.q_open), ("the relief force", dir.cap_open)] {
+            if !x.is_finite() {
+                return Err(format!(
+                    "the parameters {limit_from}, {lambda_from} give {what} = {x} in {name}, which must be finite; choose parameters of physical magnitude"
+                ));
+            }
         }
     }
     Ok(d)
@@ -159,14 +215,19 @@ pub fn check_cross(p: &Params) -> Result<Derived, String> {
 /// The largest |v_rel| whose outputs stay finite (a conservative bound, for messages).
 fn v_bound(p: &Params, d: &Derived) -> f64 {
     let big = f64::MAX / 4.0;
-    let k = d.alpha.max(d.lambda).max(1.0);
-    let sq = (big / (d.c_p12 * k)).sqrt();
-    let cube = (big / (d.c_p12 * k)).cbrt();
-    if p.relief {
-        sq.min(cube.max(big / (d.alpha * d.p12_limit)))
-    } else {
-        sq.min(cube)
+    let mut bound = f64::INFINITY;
+    for dir in &d.dirs {
+        let k = dir.alpha.max(dir.lambda).max(1.0);
+        let sq = (big / (dir.c_p12 * k)).sqrt();
+        let cube = (big / (dir.c_p12 * k)).cbrt();
+        let b = if p.relief {
+            sq.min(cube.max(big / dir.cap_open.max(dir.alpha * dir.p12_limit)))
+        } else {
+            sq.min(cube)
+        };
+        bound = bound.min(b);
     }
+    bound
 }
 
 #[cold]
@@ -376,12 +437,16 @@ fn value_error(name: &str, x: f64) -> Result<f64, String> {
 /// at v_open·(1 − HYSTERESIS)): far below any solver tolerance, far above rounding.
 pub const HYSTERESIS: f64 = 1e-12;
 
-const STATE_REALS: usize = 14 + 7;
+/// The Reals of the state: 14 parameters, 7 model values (s_rel, v_rel, ds, dv, energy), then
+/// (appended in format 3 of the damper's bytes) the 8 per-direction parameters.
+const STATE_REALS: usize = 14 + 7 + 8;
+/// Where the 8 per-direction Reals start (after the flags, valves and tracking byte).
+const STATE_DIR_AT: usize = (14 + 7) * 8 + 4 + 1 + 4 + 4 + 1;
 
 impl Model for Damper {
     const INFO: &'static crate::model::table::ModelInfo = &variables::INFO;
     const INPUTS: &'static [u32] = &[Vr::SRel as u32, Vr::VRel as u32];
-    const STATE_BYTES: usize = STATE_REALS * 8 + 4 + 1 + 4 + 4 + 1;
+    const STATE_BYTES: usize = STATE_REALS * 8 + 4 + 1 + 4 + 4 + 1 + 4;
 
     fn start() -> Self {
         Damper::default()
@@ -401,6 +466,11 @@ impl Model for Damper {
                     x if x == Vr::Lambda as u32 => d.lambda,
                     x if x == Vr::Alpha as u32 => d.alpha,
                     x if x == Vr::FPreload as u32 => self.params.p0 * self.params.a_r,
+                    x if x == Vr::LambdaCompression as u32 => d.dirs[physics::COMPRESSION].lambda,
+                    x if x == Vr::AlphaCompression as u32 => d.dirs[physics::COMPRESSION].alpha,
+                    x if x == Vr::P12LimitCompression as u32 => {
+                        d.dirs[physics::COMPRESSION].p12_limit
+                    }
                     _ => d.p12_limit,
                 })
             }
@@ -436,6 +506,9 @@ impl Model for Damper {
         if is(v, Vr::N) {
             return Ok(self.params.n);
         }
+        if is(v, Vr::ReliefSetting) {
+            return Ok(self.params.relief_setting);
+        }
         self.hot()?;
         Ok(self.valve)
     }
@@ -461,8 +534,12 @@ impl Model for Damper {
         }
     }
 
-    fn set_integer(&mut self, _v: &Variable, x: i32) {
-        self.params.n = x;
+    fn set_integer(&mut self, v: &Variable, x: i32) {
+        if is(v, Vr::ReliefSetting) {
+            self.params.relief_setting = x;
+        } else {
+            self.params.n = x;
+        }
         self.invalidate_params();
     }
 
@@ -550,13 +627,21 @@ impl Model for Damper {
             // indicator is 0 and each has the sign of the new valve position (an importer that
             // locates a crossing exactly on z = 0 then sees the next crossing; see
             // get_event_indicators).
-            let (v, vo, open) = (self.v_rel, d.v_open, self.params.relief);
-            let hold = vo * (1.0 - HYSTERESIS);
-            let reb = if self.valve == 1 { v > hold } else { v >= vo };
-            let comp = if self.valve == -1 {
-                v < -hold
+            // Each direction with its own opening velocity.
+            let (v, open) = (self.v_rel, self.params.relief);
+            let (vr, vc) = (
+                d.dirs[physics::REBOUND].v_open,
+                d.dirs[physics::COMPRESSION].v_open,
+            );
+            let reb = if self.valve == 1 {
+                v > vr * (1.0 - HYSTERESIS)
             } else {
-                v <= -vo
+                v >= vr
+            };
+            let comp = if self.valve == -1 {
+                v < -(vc * (1.0 - HYSTERESIS))
+            } else {
+                v <= -vc
             };
             let valve = match (open, reb, comp) {
                 (false, _, _) => 0,
@@ -587,7 +672,15 @@ impl Model for Damper {
             ));
         }
         if new != 0 {
-            let limit = self.derived.map(|d| d.p12_limit).unwrap_or(f64::NAN);
+            let dir = if new > 0 {
+                physics::REBOUND
+            } else {
+                physics::COMPRESSION
+            };
+            let limit = self
+                .derived
+                .map(|d| d.dirs[dir].p12_limit)
+                .unwrap_or(f64::NAN);
             let p12 = limit * f64::from(new);
             out.push(format!(
                 "t = {time} s: {} relief valve opened (v_rel = {v} m/s, p12 = {p12} Pa = limit {limit} Pa)",
@@ -692,18 +785,22 @@ impl Model for Damper {
         let d = self.derived()?;
         let v = self.v_rel;
         // Velocity-scaled indicators: each crosses zero where the relief valve of one direction
-        // opens or closes (|v_rel| = v_open); constant without relief valves.
+        // opens or closes (v_rel = v_open,rebound or v_rel = -v_open,compression, each
+        // direction's own opening velocity); constant without relief valves.
         // Each valve position reports the indicator of its own switch point: an open valve
         // closes at v_open*(1 - HYSTERESIS), a closed one opens at v_open.
         let vals = if self.params.relief {
-            let at = |open: bool| {
+            let at = |vo: f64, open: bool| {
                 if open {
-                    d.v_open * (1.0 - HYSTERESIS)
+                    vo * (1.0 - HYSTERESIS)
                 } else {
-                    d.v_open
+                    vo
                 }
             };
-            [v - at(self.valve == 1), v + at(self.valve == -1)]
+            [
+                v - at(d.dirs[physics::REBOUND].v_open, self.valve == 1),
+                v + at(d.dirs[physics::COMPRESSION].v_open, self.valve == -1),
+            ]
         } else {
             [1.0, 1.0]
         };
@@ -745,6 +842,19 @@ impl Model for Damper {
         out.extend_from_slice(&self.valve.to_le_bytes());
         out.extend_from_slice(&self.reported_valve.to_le_bytes());
         out.push(u8::from(self.tracking));
+        for x in [
+            p.p_relief_rebound,
+            p.p_relief_compression,
+            p.f_relief_rebound,
+            p.f_relief_compression,
+            p.a1_scale_rebound,
+            p.a1_scale_compression,
+            p.a2_scale_rebound,
+            p.a2_scale_compression,
+        ] {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+        out.extend_from_slice(&p.relief_setting.to_le_bytes());
     }
 
     fn decode(b: &[u8]) -> Result<Self, String> {
@@ -765,7 +875,13 @@ impl Model for Damper {
             a.copy_from_slice(&b[at..at + 4]);
             i32::from_le_bytes(a)
         };
-        let at = STATE_REALS * 8;
+        let at = (14 + 7) * 8;
+        // The per-direction Reals, appended after the tracking byte.
+        let g = |i: usize| {
+            let mut a = [0u8; 8];
+            a.copy_from_slice(&b[STATE_DIR_AT + 8 * i..STATE_DIR_AT + 8 * i + 8]);
+            f64::from_le_bytes(a)
+        };
         let flags = b[at + 4];
         let tracking = b[at + 13];
         if flags > 3 || tracking > 1 {
@@ -791,6 +907,15 @@ impl Model for Damper {
             k: f(11),
             m: f(12),
             x_i: f(13),
+            relief_setting: i32_at(STATE_DIR_AT + 64),
+            p_relief_rebound: g(0),
+            p_relief_compression: g(1),
+            f_relief_rebound: g(2),
+            f_relief_compression: g(3),
+            a1_scale_rebound: g(4),
+            a1_scale_compression: g(5),
+            a2_scale_rebound: g(6),
+            a2_scale_compression: g(7),
         };
         let d = Damper {
             params,

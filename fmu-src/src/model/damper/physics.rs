@@ -26,7 +26,37 @@ pub struct Params {
     pub k: f64,
     pub m: f64,
     pub x_i: f64,
+    /// How the relief limit (p12)_o is set, per direction (docs/model.md D15):
+    /// [`RELIEF_FROM_EQ15`] ν·k·X_i/α (eq. 15), [`RELIEF_FROM_PRESSURE`] the opening pressures
+    /// `p_relief_*`, [`RELIEF_FROM_FORCE`] the opening forces `f_relief_*` (divided by α).
+    pub relief_setting: i32,
+    /// Opening pressure (p12)_o of the rebound (ż > 0) / compression (ż < 0) relief valve, Pa.
+    pub p_relief_rebound: f64,
+    pub p_relief_compression: f64,
+    /// Damping force f_damp = α·(p12)_o at which the rebound / compression relief valve opens, N
+    /// (a magnitude; the compression force is negative).
+    pub f_relief_rebound: f64,
+    pub f_relief_compression: f64,
+    /// Flow-area scales of the piston orifices (a1) and of the foot orifice (a2) in rebound and
+    /// compression: the orifice areas of direction d are a1·a1_scale_d and a2·a2_scale_d.
+    pub a1_scale_rebound: f64,
+    pub a1_scale_compression: f64,
+    pub a2_scale_rebound: f64,
+    pub a2_scale_compression: f64,
 }
+
+/// `relief_setting`: (p12)_o = ν·k·X_i/α per direction, eq. (15) (the default).
+pub const RELIEF_FROM_EQ15: i32 = 1;
+/// `relief_setting`: (p12)_o = `p_relief_rebound` / `p_relief_compression`.
+pub const RELIEF_FROM_PRESSURE: i32 = 2;
+/// `relief_setting`: (p12)_o = `f_relief_rebound`/α / `f_relief_compression`/α.
+pub const RELIEF_FROM_FORCE: i32 = 3;
+
+/// The paper's relief limit (p12)_o = ν·k·X_i/α = 29.76 N / 2.5326e-3 m² (eq. 15 with the
+/// defaults, 11750.61 Pa) to 6 digits: the start value of the direct pressure settings.
+pub const PAPER_P12_LIMIT: f64 = 11750.6;
+/// The paper's relief force ν·k·X_i = 1·16000·1.86e-3 N: the start value of the force settings.
+pub const PAPER_RELIEF_FORCE: f64 = 29.76;
 
 impl Params {
     /// The paper's values; n = 2, ν = 1 (docs/model.md D8); k = k_s, m = m_s (docs/model.md D6); relief on, in
@@ -49,6 +79,15 @@ impl Params {
         k: 16000.0,
         m: 240.0,
         x_i: 1.86e-3,
+        relief_setting: RELIEF_FROM_EQ15,
+        p_relief_rebound: PAPER_P12_LIMIT,
+        p_relief_compression: PAPER_P12_LIMIT,
+        f_relief_rebound: PAPER_RELIEF_FORCE,
+        f_relief_compression: PAPER_RELIEF_FORCE,
+        a1_scale_rebound: 1.0,
+        a1_scale_compression: 1.0,
+        a2_scale_rebound: 1.0,
+        a2_scale_compression: 1.0,
     };
 }
 
@@ -58,38 +97,129 @@ impl Default for Params {
     }
 }
 
-/// Quantities that depend on the parameters only, derived once per parameter set.
+/// The constants of one direction of motion (rebound ż > 0 or compression ż < 0), derived once
+/// per parameter set so that the hot path only selects a direction.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Derived {
-    /// λ = p32/p12, eq. (10).
+pub struct Dir {
+    /// λ = p32/p12, eq. (10), with this direction's orifice areas.
     pub lambda: f64,
     /// α = A_P + λ·A_R, eq. (9).
     pub alpha: f64,
-    /// (p12)_o = ν·k·X_i/α, eq. (15).
+    /// The relief limit (p12)_o of this direction's valve (eq. 15 or a direct setting, D15).
     pub p12_limit: f64,
-    /// p12 = c·ż|ż| before relief, eq. (3): c = ρ/(2n²C_d1²)·(A_P/a1)².
+    /// p12 = c·ż|ż| before relief, eq. (3): c = ρ/(2n²C_d1²)·(A_P/a1_d)².
+    pub c_p12: f64,
+    /// |ż| at which |p12| reaches the limit: √(p12_limit/c).
+    pub v_open: f64,
+    /// The open branch of the force `q·c·ż|ż| + C·sgn(ż)`: (q, C) = (0, α·(p12)_o) in the
+    /// paper's form, (A_R·λ, A_P·(p12)_o) in the split form (D7).
+    pub q_open: f64,
+    pub cap_open: f64,
+}
+
+/// Quantities that depend on the parameters only, derived once per parameter set.
+///
+/// `lambda`, `alpha`, `p12_limit`, `c_p12` and `v_open` are the rebound direction's
+/// (`dirs[REBOUND]`), which equal the compression direction's (`dirs[COMPRESSION]`) when the
+/// parameters are symmetric (the defaults).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Derived {
+    /// λ = p32/p12, eq. (10) (rebound).
+    pub lambda: f64,
+    /// α = A_P + λ·A_R, eq. (9) (rebound).
+    pub alpha: f64,
+    /// (p12)_o, eq. (15) or the direct setting (rebound).
+    pub p12_limit: f64,
+    /// p12 = c·ż|ż| before relief, eq. (3) (rebound).
     pub c_p12: f64,
     /// 2·√(m·k), the critical-damping factor of eq. (12).
     pub two_sqrt_mk: f64,
-    /// |ż| at which |p12| reaches the limit: √(p12_limit/c).
+    /// |ż| at which the rebound valve opens: √(p12_limit/c).
     pub v_open: f64,
+    /// [rebound, compression].
+    pub dirs: [Dir; 2],
 }
 
-impl Derived {
-    pub fn new(p: &Params) -> Derived {
+/// Index of the rebound direction (ż > 0) in [`Derived::dirs`].
+pub const REBOUND: usize = 0;
+/// Index of the compression direction (ż < 0) in [`Derived::dirs`].
+pub const COMPRESSION: usize = 1;
+
+impl Dir {
+    fn new(p: &Params, a1_scale: f64, a2_scale: f64, p_set: f64, f_set: f64) -> Dir {
         let n = f64::from(p.n);
-        let lambda = (p.cd1 / p.cd2).powi(2) * (n * p.a1 / p.a2).powi(2) * (p.a_r / p.a_p).powi(2);
+        // a1·1.0 and a2·1.0 are a1 and a2 exactly: the symmetric defaults are bit-identical
+        // to the formulas without scales.
+        let (a1, a2) = (p.a1 * a1_scale, p.a2 * a2_scale);
+        let lambda = (p.cd1 / p.cd2).powi(2) * (n * a1 / a2).powi(2) * (p.a_r / p.a_p).powi(2);
         let alpha = p.a_p + lambda * p.a_r;
-        let p12_limit = p.nu * p.k * p.x_i / alpha;
-        let c_p12 = p.rho / (2.0 * n * n * p.cd1 * p.cd1) * (p.a_p / p.a1).powi(2);
-        Derived {
+        let p12_limit = match p.relief_setting {
+            RELIEF_FROM_PRESSURE => p_set,
+            RELIEF_FROM_FORCE => f_set / alpha,
+            _ => p.nu * p.k * p.x_i / alpha,
+        };
+        let c_p12 = p.rho / (2.0 * n * n * p.cd1 * p.cd1) * (p.a_p / a1).powi(2);
+        let (q_open, cap_open) = if p.relief_split {
+            (p.a_r * lambda, p.a_p * p12_limit)
+        } else {
+            (0.0, alpha * p12_limit)
+        };
+        Dir {
             lambda,
             alpha,
             p12_limit,
             c_p12,
-            two_sqrt_mk: 2.0 * (p.m * p.k).sqrt(),
             v_open: (p12_limit / c_p12).sqrt(),
+            q_open,
+            cap_open,
         }
+    }
+
+    /// The branch of eq. (11) as `q·c·ż|ż| + C·sgn(ż)`: returns (q, C). Closed valve: (α, 0).
+    #[inline(always)]
+    fn branch(&self, open: bool) -> (f64, f64) {
+        if open {
+            (self.q_open, self.cap_open)
+        } else {
+            (self.alpha, 0.0)
+        }
+    }
+}
+
+impl Derived {
+    pub fn new(p: &Params) -> Derived {
+        let reb = Dir::new(
+            p,
+            p.a1_scale_rebound,
+            p.a2_scale_rebound,
+            p.p_relief_rebound,
+            p.f_relief_rebound,
+        );
+        let comp = Dir::new(
+            p,
+            p.a1_scale_compression,
+            p.a2_scale_compression,
+            p.p_relief_compression,
+            p.f_relief_compression,
+        );
+        Derived {
+            lambda: reb.lambda,
+            alpha: reb.alpha,
+            p12_limit: reb.p12_limit,
+            c_p12: reb.c_p12,
+            two_sqrt_mk: 2.0 * (p.m * p.k).sqrt(),
+            v_open: reb.v_open,
+            dirs: [reb, comp],
+        }
+    }
+
+    /// The direction whose constants apply at velocity `v` in valve position `valve`: an open
+    /// valve's own direction (so that the open branch stays smooth in ż between Model Exchange
+    /// events), else the sign of `v` (rebound at `v = 0`, where every force term is 0).
+    #[inline(always)]
+    pub fn dir(&self, v: f64, valve: i32) -> &Dir {
+        let comp = valve < 0 || (valve == 0 && v < 0.0);
+        &self.dirs[usize::from(comp)]
     }
 }
 
@@ -128,27 +258,19 @@ fn sgn(x: f64) -> f64 {
     }
 }
 
-/// Is the relief valve open at velocity `v`? It opens when |p12| of eq. (3) reaches the limit,
-/// i.e. at |ż| ≥ v_open = √(p12_limit/c) (written in velocity so that it agrees exactly with the
-/// sign of the Model Exchange event indicators ż ∓ v_open).
+/// Is a relief valve open at velocity `v`? The valve of a direction opens when |p12| of eq. (3)
+/// reaches its limit, i.e. at ż ≥ v_open (rebound) or ż ≤ −v_open (compression), each with its
+/// own v_open = √((p12)_o/c) (written in velocity so that it agrees exactly with the sign of the
+/// Model Exchange event indicators ż − v_open,rebound and ż + v_open,compression).
+#[inline]
 pub fn valve_open(p: &Params, d: &Derived, v: f64) -> bool {
-    p.relief && v.abs() >= d.v_open
+    p.relief && (v >= d.dirs[REBOUND].v_open || v <= -d.dirs[COMPRESSION].v_open)
 }
 
-/// The damping force on a branch of eq. (11) as `q·c·ż|ż| + C·sgn(ż)`: returns (q, C).
-/// Closed valve: (α, 0); open, the paper's form: (0, α·p12_limit); open, split form:
-/// (A_R·λ, A_P·p12_limit), since the foot orifice still carries the rod's flow.
-fn branch(p: &Params, d: &Derived, open: bool) -> (f64, f64) {
-    match (open, p.relief_split) {
-        (false, _) => (d.alpha, 0.0),
-        (true, false) => (0.0, d.alpha * d.p12_limit),
-        (true, true) => (p.a_r * d.lambda, p.a_p * d.p12_limit),
-    }
-}
-
-fn damping_force(p: &Params, d: &Derived, v: f64, open: bool) -> f64 {
-    let (q, cap) = branch(p, d, open);
-    q * d.c_p12 * v * v.abs() + cap * sgn(v)
+fn damping_force(d: &Derived, v: f64, valve: i32) -> f64 {
+    let dir = d.dir(v, valve);
+    let (q, cap) = dir.branch(valve != 0);
+    q * dir.c_p12 * v * v.abs() + cap * sgn(v)
 }
 
 /// The valve position at velocity `v`: +1 rebound relief open, −1 compression, 0 closed.
@@ -168,11 +290,13 @@ pub fn damping(p: &Params, d: &Derived, v: f64) -> DampOut {
 }
 
 /// The damping force and loss power in a given valve position: the hot path of the FMU (the
-/// same operations as [`damping_in`], so the values are bit-identical).
+/// same operations as [`damping_in`], so the values are bit-identical). The per-direction
+/// constants are precomputed in `d`; only the direction is selected here.
 #[inline]
-pub fn force_in(p: &Params, d: &Derived, v: f64, valve: i32) -> (f64, f64) {
-    let (q, cap) = branch(p, d, valve != 0);
-    let f_damp = q * (d.c_p12 * v * v.abs()) + cap * f64::from(valve.signum());
+pub fn force_in(_p: &Params, d: &Derived, v: f64, valve: i32) -> (f64, f64) {
+    let dir = d.dir(v, valve);
+    let (q, cap) = dir.branch(valve != 0);
+    let f_damp = q * (dir.c_p12 * v * v.abs()) + cap * f64::from(valve.signum());
     (f_damp, f_damp * v)
 }
 
@@ -180,21 +304,22 @@ pub fn force_in(p: &Params, d: &Derived, v: f64, valve: i32) -> (f64, f64) {
 /// which changes only at events): the formula of that branch of eq. (11) with its sign, so that
 /// it is smooth in ż between events. With `valve = valve_at(v)` this is [`damping`].
 pub fn damping_in(p: &Params, d: &Derived, v: f64, valve: i32) -> DampOut {
-    let raw = d.c_p12 * v * v.abs();
-    let draw = 2.0 * d.c_p12 * v.abs();
+    let dir = d.dir(v, valve);
+    let raw = dir.c_p12 * v * v.abs();
+    let draw = 2.0 * dir.c_p12 * v.abs();
     let open = valve != 0;
     let sv = f64::from(valve.signum());
     let (p12, dp12_dv) = if open {
-        (d.p12_limit * sv, 0.0)
+        (dir.p12_limit * sv, 0.0)
     } else {
         (raw, draw)
     };
     let (p32, dp32_dv) = if open && p.relief_split {
-        (d.lambda * raw, d.lambda * draw)
+        (dir.lambda * raw, dir.lambda * draw)
     } else {
-        (d.lambda * p12, d.lambda * dp12_dv)
+        (dir.lambda * p12, dir.lambda * dp12_dv)
     };
-    let (q, cap) = branch(p, d, open);
+    let (q, cap) = dir.branch(open);
     let f_damp = q * raw + cap * sv;
     let df_damp_dv = q * draw;
     let k = d.two_sqrt_mk;
@@ -204,7 +329,7 @@ pub fn damping_in(p: &Params, d: &Derived, v: f64, valve: i32) -> DampOut {
     } else {
         (
             f_damp / (k * v),
-            q * d.c_p12 * sgn(v) / k - (cap * sv / v) / v / k,
+            q * dir.c_p12 * sgn(v) / k - (cap * sv / v) / v / k,
         )
     };
     DampOut {
@@ -260,10 +385,17 @@ impl GasOut {
 }
 
 /// The points in (0, h) where the polynomial input velocity `v(τ) = v0 + v1·τ + v2·τ²/2`
-/// crosses 0 or ±v_open: the kinks of the loss power, sorted.
-pub fn velocity_kinks(v0: f64, v1: f64, v2: f64, v_open: f64, h: f64) -> Vec<f64> {
+/// crosses 0, +v_open_rebound or −v_open_compression: the kinks of the loss power, sorted.
+pub fn velocity_kinks(
+    v0: f64,
+    v1: f64,
+    v2: f64,
+    v_open_rebound: f64,
+    v_open_compression: f64,
+    h: f64,
+) -> Vec<f64> {
     let mut out = Vec::new();
-    for target in [0.0, v_open, -v_open] {
+    for target in [0.0, v_open_rebound, -v_open_compression] {
         // a·τ² + b·τ + c = 0
         let (a, b, c) = (0.5 * v2, v1, v0 - target);
         if a == 0.0 {
@@ -314,7 +446,14 @@ pub fn dissipated_energy(p: &Params, d: &Derived, v0: f64, v1: f64, v2: f64, h: 
         0.347_854_845_137_453_85,
     ];
     let mut edges = vec![0.0];
-    edges.extend(velocity_kinks(v0, v1, v2, d.v_open, h));
+    edges.extend(velocity_kinks(
+        v0,
+        v1,
+        v2,
+        d.dirs[REBOUND].v_open,
+        d.dirs[COMPRESSION].v_open,
+        h,
+    ));
     edges.push(h);
     let mut total = 0.0;
     for w in edges.windows(2) {
@@ -322,11 +461,12 @@ pub fn dissipated_energy(p: &Params, d: &Derived, v0: f64, v1: f64, v2: f64, h: 
         let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
         // The branch (valve open or closed) is the one at the middle of the piece.
         let v_mid = v0 + v1 * mid + 0.5 * v2 * mid * mid;
-        let open = valve_open(p, d, v_mid);
+        // The piece does not cross 0, so its direction is that of its middle too.
+        let valve = valve_at(p, d, v_mid);
         for (x, wt) in X.iter().zip(W) {
             let t = mid + half * x;
             let v = v0 + v1 * t + 0.5 * v2 * t * t;
-            total += wt * half * damping_force(p, d, v, open) * v;
+            total += wt * half * damping_force(d, v, valve) * v;
         }
     }
     total
@@ -676,7 +816,7 @@ mod tests {
             (-1e-3, 1e4, -2.0, 5e-4, 1.0),
         ];
         for (v0, v1, v2, vo, h) in cases {
-            let got = velocity_kinks(v0, v1, v2, vo, h);
+            let got = velocity_kinks(v0, v1, v2, vo, vo, h);
             let mut want: Vec<f64> = [0.0, vo, -vo]
                 .iter()
                 .flat_map(|&target| bisected_roots(v0, v1, v2, target, h))
@@ -688,8 +828,8 @@ mod tests {
             }
         }
         // no crossing in (0, h): nothing
-        assert!(velocity_kinks(0.5, 0.1, 0.0, 0.05, 1.0).is_empty());
-        assert!(velocity_kinks(0.5, 0.0, 0.0, 0.05, 1.0).is_empty());
+        assert!(velocity_kinks(0.5, 0.1, 0.0, 0.05, 0.05, 1.0).is_empty());
+        assert!(velocity_kinks(0.5, 0.0, 0.0, 0.05, 0.05, 1.0).is_empty());
     }
 
     /// f_d(v)·v from the paper, written out again (eqs. 3, 8, 9, 11; errata 7's split form).
@@ -747,6 +887,277 @@ mod tests {
                     rel(e, want) < 1e-9,
                     "split {split}, ({v0}, {v1}, {v2}, {h}): {e} vs {want}"
                 );
+            }
+        }
+    }
+
+    // ---- per-direction relief settings and orifice damping (docs/model.md D15) ----------------
+
+    /// An asymmetric damper: every per-direction parameter differs between the directions.
+    fn asymmetric(setting: i32, split: bool) -> Params {
+        Params {
+            relief_setting: setting,
+            relief_split: split,
+            p_relief_rebound: 30000.0,
+            p_relief_compression: 8000.0,
+            f_relief_rebound: 90.0,
+            f_relief_compression: 25.0,
+            a1_scale_rebound: 0.8,
+            a1_scale_compression: 1.7,
+            a2_scale_rebound: 2.5,
+            a2_scale_compression: 0.9,
+            ..Params::default()
+        }
+    }
+
+    /// (f_damp, p12, p32, valve) at ż = v from the paper's equations written out again: eq. (3)
+    /// and (4) with the orifice areas of the direction of motion, eq. (2) for the force (no α),
+    /// λ as the ratio of the two orifice coefficients, the limit of eq. (15) or the direct
+    /// setting, and eq. (11) (capped p12 and, in the paper's form, p32 = λ·p12; in the split
+    /// form p32 of eq. 4).
+    fn reference(p: &Params, v: f64) -> (f64, f64, f64, i32) {
+        let rebound = v > 0.0;
+        let (s1, s2) = if rebound {
+            (p.a1_scale_rebound, p.a2_scale_rebound)
+        } else {
+            (p.a1_scale_compression, p.a2_scale_compression)
+        };
+        let (a1, a2, n) = (p.a1 * s1, p.a2 * s2, f64::from(p.n));
+        let c = p.rho / (2.0 * n * n * p.cd1 * p.cd1) * (p.a_p / a1) * (p.a_p / a1);
+        let c_foot = p.rho / (2.0 * p.cd2 * p.cd2) * (p.a_r / a2) * (p.a_r / a2);
+        let alpha = p.a_p + c_foot / c * p.a_r;
+        let limit = match (p.relief_setting, rebound) {
+            (1, _) => p.nu * p.k * p.x_i / alpha,
+            (2, true) => p.p_relief_rebound,
+            (2, false) => p.p_relief_compression,
+            (3, true) => p.f_relief_rebound / alpha,
+            _ => p.f_relief_compression / alpha,
+        };
+        let (raw, foot) = (c * v * v.abs(), c_foot * v * v.abs());
+        let s = v.signum();
+        if !p.relief || raw.abs() < limit {
+            (p.a_p * raw + p.a_r * foot, raw, foot, 0)
+        } else if p.relief_split {
+            (p.a_p * limit * s + p.a_r * foot, limit * s, foot, s as i32)
+        } else {
+            let p32 = c_foot / c * limit * s;
+            (p.a_p * limit * s + p.a_r * p32, limit * s, p32, s as i32)
+        }
+    }
+
+    const ASYM_V: [f64; 12] = [
+        -1.0, -0.5, -0.12, -0.03, -0.011, -0.004, 0.002, 0.006, 0.015, 0.05, 0.4, 1.0,
+    ];
+
+    #[test]
+    fn per_direction_settings_match_the_equations_written_out() {
+        for setting in [1, 2, 3] {
+            for split in [false, true] {
+                let p = asymmetric(setting, split);
+                let d = Derived::new(&p);
+                let mut opened = [false; 2];
+                for v in ASYM_V {
+                    let (f, p12, p32, valve) = reference(&p, v);
+                    let o = damping(&p, &d, v);
+                    let what = format!("setting {setting}, split {split}, v = {v}");
+                    assert_eq!(o.valve, valve, "{what}");
+                    assert!(rel(o.f_damp, f) < 1e-12, "{what}: {} vs {f}", o.f_damp);
+                    assert!(rel(o.p12, p12) < 1e-12, "{what}: {} vs {p12}", o.p12);
+                    assert!(rel(o.p32, p32) < 1e-12, "{what}: {} vs {p32}", o.p32);
+                    let beta = f / (2.0 * (p.m * p.k).sqrt() * v);
+                    assert!(rel(o.beta, beta) < 1e-12, "{what}");
+                    // the hot path gives the same bits
+                    let (fh, lh) = force_in(&p, &d, v, o.valve);
+                    assert_eq!(
+                        (fh.to_bits(), lh.to_bits()),
+                        (o.f_damp.to_bits(), (o.f_damp * v).to_bits())
+                    );
+                    if valve != 0 {
+                        opened[usize::from(valve < 0)] = true;
+                    }
+                }
+                assert_eq!(
+                    opened,
+                    [true, true],
+                    "both valves open somewhere in the sweep"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn per_direction_derived_values_and_opening_velocities() {
+        let p = asymmetric(2, true);
+        let d = Derived::new(&p);
+        let (rho, cd, ap, ar, a1, a2, n) =
+            (797.18, 0.7, 2.513e-3, 3.1416e-4, 3.1416e-6, 3.1416e-6, 2.0);
+        for (dir, s1, s2, lim) in [
+            (&d.dirs[REBOUND], 0.8, 2.5, 30000.0),
+            (&d.dirs[COMPRESSION], 1.7, 0.9, 8000.0),
+        ] {
+            // eq. (10) with the scaled areas: (n·a1·s1/(a2·s2))²·(A_R/A_P)² (C_d1 = C_d2)
+            let lambda = (n * a1 * s1 / (a2 * s2) * ar / ap) * (n * a1 * s1 / (a2 * s2) * ar / ap);
+            let c = rho / (2.0 * n * n * cd * cd) * (ap / (a1 * s1)) * (ap / (a1 * s1));
+            assert!(rel(dir.lambda, lambda) < 1e-12);
+            assert!(rel(dir.alpha, ap + lambda * ar) < 1e-12);
+            assert!(rel(dir.c_p12, c) < 1e-12);
+            assert_eq!(dir.p12_limit, lim, "the direct setting is the limit itself");
+            assert!(rel(dir.v_open, (lim / c).sqrt()) < 1e-12);
+        }
+        // the flat fields are the rebound direction's
+        assert_eq!(
+            (d.lambda, d.alpha, d.p12_limit, d.c_p12, d.v_open),
+            (
+                d.dirs[REBOUND].lambda,
+                d.dirs[REBOUND].alpha,
+                d.dirs[REBOUND].p12_limit,
+                d.dirs[REBOUND].c_p12,
+                d.dirs[REBOUND].v_open
+            )
+        );
+        // each valve opens exactly at its own velocity, the other direction stays closed there
+        let (vr, vc) = (d.dirs[REBOUND].v_open, d.dirs[COMPRESSION].v_open);
+        assert!(vr != vc);
+        assert_eq!(valve_at(&p, &d, vr), 1);
+        assert_eq!(valve_at(&p, &d, vr * (1.0 - 1e-12)), 0);
+        assert_eq!(valve_at(&p, &d, -vc), -1);
+        assert_eq!(valve_at(&p, &d, -vc * (1.0 - 1e-12)), 0);
+        let (lo, hi) = (vr.min(vc), vr.max(vc));
+        let mid = 0.5 * (lo + hi);
+        // between the two opening velocities exactly one direction's valve is open
+        assert_eq!(
+            (valve_at(&p, &d, mid) != 0) as i32 + (valve_at(&p, &d, -mid) != 0) as i32,
+            1
+        );
+        // force setting: the valve opens where the damping force reaches F_relief (both forms)
+        for split in [false, true] {
+            let p = asymmetric(3, split);
+            let d = Derived::new(&p);
+            let at_r = damping_in(&p, &d, d.dirs[REBOUND].v_open, 0).f_damp;
+            let at_c = damping_in(&p, &d, -d.dirs[COMPRESSION].v_open, 0).f_damp;
+            assert!(rel(at_r, 90.0) < 1e-12, "{at_r}");
+            assert!(rel(at_c, -25.0) < 1e-12, "{at_c}");
+            let open_r = damping_in(&p, &d, d.dirs[REBOUND].v_open, 1).f_damp;
+            assert!(
+                rel(open_r, 90.0) < 1e-12,
+                "continuous at the opening: {open_r}"
+            );
+        }
+    }
+
+    #[test]
+    fn symmetric_settings_reproduce_eq_15_and_the_defaults() {
+        let p = Params::default();
+        let d = Derived::new(&p);
+        assert_eq!(
+            d.dirs[REBOUND], d.dirs[COMPRESSION],
+            "the defaults are symmetric"
+        );
+        // the force setting ν·k·X_i (= 29.76 N) gives the limit of eq. (15) to rounding
+        let f = Params {
+            relief_setting: RELIEF_FROM_FORCE,
+            f_relief_rebound: 1.0 * 16000.0 * 1.86e-3,
+            f_relief_compression: 1.0 * 16000.0 * 1.86e-3,
+            ..p
+        };
+        let df = Derived::new(&f);
+        for i in [REBOUND, COMPRESSION] {
+            assert!(rel(df.dirs[i].p12_limit, d.p12_limit) < 1e-15);
+        }
+        // the start values of the direct settings are the paper's: 11750.6 Pa and 29.76 N
+        let (_, alpha, limit, _) = paper();
+        assert!(rel(PAPER_P12_LIMIT, limit) < 1e-5);
+        assert!(rel(PAPER_RELIEF_FORCE, alpha * limit) < 1e-12);
+        // a setting the user does not select has no effect
+        let other = Params {
+            p_relief_rebound: 1.0,
+            f_relief_compression: 1e6,
+            ..p
+        };
+        assert_eq!(Derived::new(&other), d);
+    }
+
+    #[test]
+    fn asymmetric_derivatives_match_central_differences() {
+        for setting in [1, 2, 3] {
+            for split in [false, true] {
+                let p = asymmetric(setting, split);
+                let d = Derived::new(&p);
+                for v in ASYM_V {
+                    let h = 1e-7 * v.abs();
+                    let (a, b, o) = (
+                        damping(&p, &d, v - h),
+                        damping(&p, &d, v + h),
+                        damping(&p, &d, v),
+                    );
+                    assert_eq!(
+                        (a.valve, b.valve),
+                        (o.valve, o.valve),
+                        "v = {v} near a threshold"
+                    );
+                    for (an, num, scale) in [
+                        (o.df_damp_dv, (b.f_damp - a.f_damp) / (2.0 * h), 1.0),
+                        (o.dp12_dv, (b.p12 - a.p12) / (2.0 * h), 1.0),
+                        (o.dp32_dv, (b.p32 - a.p32) / (2.0 * h), 1.0),
+                        (o.dbeta_dv, (b.beta - a.beta) / (2.0 * h), 1e-3),
+                        (o.dloss_dv, (b.loss_power - a.loss_power) / (2.0 * h), 1.0),
+                    ] {
+                        assert!(
+                            (an - num).abs() <= 1e-5 * num.abs().max(scale),
+                            "setting {setting}, split {split}, v = {v}: {an} vs {num}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn an_open_valve_keeps_its_direction_between_events() {
+        // Model Exchange: with the rebound valve open (valve = +1) the force follows the rebound
+        // open branch even where a trial point has crossed below its opening velocity.
+        let p = asymmetric(2, true);
+        let d = Derived::new(&p);
+        let v = 0.5 * d.dirs[REBOUND].v_open;
+        let o = damping_in(&p, &d, v, 1);
+        let (c, lam) = (d.dirs[REBOUND].c_p12, d.dirs[REBOUND].lambda);
+        let want = p.a_p * 30000.0 + p.a_r * lam * c * v * v;
+        assert!(rel(o.f_damp, want) < 1e-12);
+        // closed at v < 0: the compression orifices
+        let o = damping_in(&p, &d, -v, 0);
+        let cc = d.dirs[COMPRESSION].c_p12;
+        assert!(rel(o.f_damp, -d.dirs[COMPRESSION].alpha * cc * v * v) < 1e-12);
+    }
+
+    #[test]
+    fn asymmetric_energy_matches_quadrature_and_kinks_use_each_opening_velocity() {
+        for split in [false, true] {
+            let p = asymmetric(2, split);
+            let d = Derived::new(&p);
+            let (vr, vc) = (d.dirs[REBOUND].v_open, d.dirs[COMPRESSION].v_open);
+            // a ramp from -0.1 to +0.1 m/s crosses -vc, 0 and +vr
+            let (v0, a, h) = (-0.1, 2.0, 0.1);
+            let k = velocity_kinks(v0, a, 0.0, vr, vc, h);
+            let want = [(0.1 - vc) / a, 0.1 / a, (0.1 + vr) / a];
+            assert_eq!(k.len(), 3);
+            for (g, w) in k.iter().zip(want) {
+                assert!(rel(*g, w) < 1e-12, "{k:?} vs {want:?}");
+            }
+            for (v0, v1, v2, h) in [(-0.1, 2.0, 0.0, 0.1), (0.3, -2.0, -10.0, 0.3)] {
+                let e = dissipated_energy(&p, &d, v0, v1, v2, h);
+                let n = 400_000;
+                let dt = h / n as f64;
+                let f = |i: usize| {
+                    let t = dt * i as f64;
+                    let v = v0 + v1 * t + 0.5 * v2 * t * t;
+                    reference(&p, v).0 * v
+                };
+                let mut sum = f(0) + f(n);
+                for i in 1..n {
+                    sum += if i % 2 == 1 { 4.0 } else { 2.0 } * f(i);
+                }
+                let want = sum * dt / 3.0;
+                assert!(rel(e, want) < 1e-9, "split {split}: {e} vs {want}");
             }
         }
     }

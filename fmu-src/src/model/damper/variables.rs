@@ -41,10 +41,22 @@ pub enum Vr {
     K = 113,
     M = 114,
     XI = 115,
+    ReliefSetting = 120,
+    PReliefRebound = 121,
+    PReliefCompression = 122,
+    FReliefRebound = 123,
+    FReliefCompression = 124,
+    A1ScaleRebound = 125,
+    A1ScaleCompression = 126,
+    A2ScaleRebound = 127,
+    A2ScaleCompression = 128,
     Lambda = 200,
     Alpha = 201,
     P12Limit = 202,
     FPreload = 203,
+    LambdaCompression = 204,
+    AlphaCompression = 205,
+    P12LimitCompression = 206,
 }
 
 const D: Params = Params::DEFAULT;
@@ -232,13 +244,49 @@ pub const VARIABLES: &[Variable] = &[
         variability: Variability::Tunable,
         ..param(XI, "X_i", "m", D.x_i, Range::Positive, "Excitation amplitude in eq. (15) (> 0; the declared min 0 is excluded); tunable like nu")
     },
-    calculated(Lambda, "lambda", "1", "Ratio p32/p12 = (Cd1/Cd2)^2*(n*a1/a2)^2*(A_R/A_P)^2, eq. (10)"),
-    calculated(Alpha, "alpha", "m2", "Effective area A_P + lambda*A_R, eq. (9)"),
-    calculated(P12Limit, "p12_limit", "Pa", "Relief-valve limit (p12)_o = nu*k*X_i/alpha, eq. (15)"),
+    Variable {
+        vr: ReliefSetting as u32,
+        name: "reliefSetting",
+        causality: Causality::Parameter,
+        variability: Variability::Tunable,
+        ty: Type::Integer,
+        unit: None,
+        start: Some(Start::Integer(D.relief_setting)),
+        range: Range::Between(1.0, 3.0),
+        depends_on: &[],
+        derivative_of: None,
+        description: "How the relief limits (p12)_o are set, per direction (docs/model.md D15): 1 = nu*k*X_i/alpha_d, eq. (15); 2 = the opening pressures p_relief_rebound/p_relief_compression; 3 = the opening forces F_relief_rebound/F_relief_compression; tunable like nu",
+    },
+    Variable {
+        variability: Variability::Tunable,
+        ..param(PReliefRebound, "p_relief_rebound", "Pa", D.p_relief_rebound, Range::Positive, "With reliefSetting = 2: opening pressure (p12)_o of the rebound relief valve (v_rel > 0), the pressure differential across the piston at which it opens (> 0; the declared min 0 is excluded); tunable")
+    },
+    Variable {
+        variability: Variability::Tunable,
+        ..param(PReliefCompression, "p_relief_compression", "Pa", D.p_relief_compression, Range::Positive, "With reliefSetting = 2: opening pressure (p12)_o of the compression relief valve (v_rel < 0), as a magnitude (> 0; the declared min 0 is excluded); tunable")
+    },
+    Variable {
+        variability: Variability::Tunable,
+        ..param(FReliefRebound, "F_relief_rebound", "N", D.f_relief_rebound, Range::Positive, "With reliefSetting = 3: damping force f_damp at which the rebound relief valve opens, alpha_rebound*(p12)_o (the whole f_damp is capped at it with reliefSplit = false; with reliefSplit = true f_damp keeps rising above it through the foot orifice) (> 0; the declared min 0 is excluded); tunable")
+    },
+    Variable {
+        variability: Variability::Tunable,
+        ..param(FReliefCompression, "F_relief_compression", "N", D.f_relief_compression, Range::Positive, "With reliefSetting = 3: magnitude of the damping force f_damp at which the compression relief valve opens, alpha_compression*(p12)_o (f_damp is then -F_relief_compression; capped or rising as for F_relief_rebound) (> 0; the declared min 0 is excluded); tunable")
+    },
+    param(A1ScaleRebound, "a1_scale_rebound", "1", D.a1_scale_rebound, Range::Positive, "Flow-area scale of the piston orifices in rebound (v_rel > 0): each passes the flow through a1*a1_scale_rebound, e.g. a check valve that opens more holes (> 0; the declared min 0 is excluded)"),
+    param(A1ScaleCompression, "a1_scale_compression", "1", D.a1_scale_compression, Range::Positive, "Flow-area scale of the piston orifices in compression (v_rel < 0): area a1*a1_scale_compression (> 0; the declared min 0 is excluded)"),
+    param(A2ScaleRebound, "a2_scale_rebound", "1", D.a2_scale_rebound, Range::Positive, "Flow-area scale of the foot orifice in rebound (v_rel > 0): area a2*a2_scale_rebound (> 0; the declared min 0 is excluded)"),
+    param(A2ScaleCompression, "a2_scale_compression", "1", D.a2_scale_compression, Range::Positive, "Flow-area scale of the foot orifice in compression (v_rel < 0): area a2*a2_scale_compression (> 0; the declared min 0 is excluded)"),
+    calculated(Lambda, "lambda", "1", "Ratio p32/p12 = (Cd1/Cd2)^2*(n*a1/a2)^2*(A_R/A_P)^2, eq. (10), in rebound (a1, a2 times their rebound scales)"),
+    calculated(Alpha, "alpha", "m2", "Effective area A_P + lambda*A_R, eq. (9), in rebound"),
+    calculated(P12Limit, "p12_limit", "Pa", "Relief-valve limit (p12)_o of the rebound valve: nu*k*X_i/alpha, eq. (15), p_relief_rebound or F_relief_rebound/alpha, by reliefSetting"),
     calculated(FPreload, "f_preload", "N", "Static gas preload p0*A_R: the force with which the gas pushes the rod out at static equilibrium (not in f; docs/model.md D11)"),
+    calculated(LambdaCompression, "lambda_compression", "1", "lambda of eq. (10) in compression (a1, a2 times their compression scales)"),
+    calculated(AlphaCompression, "alpha_compression", "m2", "Effective area A_P + lambda_compression*A_R, eq. (9), in compression"),
+    calculated(P12LimitCompression, "p12_limit_compression", "Pa", "Relief-valve limit (p12)_o of the compression valve (a magnitude): nu*k*X_i/alpha_compression, p_relief_compression or F_relief_compression/alpha_compression, by reliefSetting"),
 ];
 
-const MAX_VR: usize = Vr::FPreload as usize;
+const MAX_VR: usize = Vr::P12LimitCompression as usize;
 
 /// Value reference → position in `VARIABLES`, built at compile time.
 const INDEX: [u8; MAX_VR + 1] = build_index::<{ MAX_VR + 1 }>(VARIABLES);
