@@ -57,10 +57,22 @@ INTERFACE = {
     "k": (113, "parameter", "fixed", "Real"),
     "m": (114, "parameter", "fixed", "Real"),
     "X_i": (115, "parameter", "tunable", "Real"),
+    "reliefSetting": (120, "parameter", "tunable", "Integer"),
+    "p_relief_rebound": (121, "parameter", "tunable", "Real"),
+    "p_relief_compression": (122, "parameter", "tunable", "Real"),
+    "F_relief_rebound": (123, "parameter", "tunable", "Real"),
+    "F_relief_compression": (124, "parameter", "tunable", "Real"),
+    "a1_scale_rebound": (125, "parameter", "fixed", "Real"),
+    "a1_scale_compression": (126, "parameter", "fixed", "Real"),
+    "a2_scale_rebound": (127, "parameter", "fixed", "Real"),
+    "a2_scale_compression": (128, "parameter", "fixed", "Real"),
     "lambda": (200, "calculatedParameter", "fixed", "Real"),
     "alpha": (201, "calculatedParameter", "fixed", "Real"),
     "p12_limit": (202, "calculatedParameter", "fixed", "Real"),
     "f_preload": (203, "calculatedParameter", "fixed", "Real"),
+    "lambda_compression": (210, "calculatedParameter", "fixed", "Real"),
+    "alpha_compression": (211, "calculatedParameter", "fixed", "Real"),
+    "p12_limit_compression": (212, "calculatedParameter", "fixed", "Real"),
 }
 VR = {name: row[0] for name, row in INTERFACE.items()}
 
@@ -69,11 +81,23 @@ VR = {name: row[0] for name, row in INTERFACE.items()}
 PAPER = dict(rho=797.18, Cd1=0.7, Cd2=0.7, A_P=2.513e-3, A_R=3.1416e-4, a1=3.1416e-6,
              a2=3.1416e-6, gamma=1.4, V0=1.9e-4, p0=13.7e5, n=2, relief=True, nu=1.0,
              k=16000.0, m=240.0, X_i=1.86e-3, reliefSplit=False)
+#: The per-direction relief settings and orifice scales at their start values (symmetric, the
+#: relief limit from eq. 15; the direct settings start at the paper's (p12)_o and nu*k*X_i).
+PER_DIRECTION = dict(reliefSetting=1, p_relief_rebound=11750.6, p_relief_compression=11750.6,
+                     F_relief_rebound=29.76, F_relief_compression=29.76, a1_scale_rebound=1.0,
+                     a1_scale_compression=1.0, a2_scale_rebound=1.0, a2_scale_compression=1.0)
+PAPER.update(PER_DIRECTION)
 
 #: A physically valid parameter set in which every value differs from the paper's.
 CUSTOM = dict(rho=870.0, Cd1=0.62, Cd2=0.81, A_P=3.1e-3, A_R=4.2e-4, a1=2.2e-6, a2=4.5e-6,
               gamma=1.25, V0=2.4e-4, p0=9.5e5, n=4, relief=True, nu=0.7, k=21000.0, m=310.0,
               X_i=2.4e-3)
+#: Values different from the start for the per-direction parameters (tests/python/
+#: test_relief_settings.py checks the asymmetric physics; here: settable, stored, derived).
+CUSTOM_PER_DIRECTION = dict(reliefSetting=3, p_relief_rebound=2.0e4, p_relief_compression=9.0e3,
+                            F_relief_rebound=60.0, F_relief_compression=25.0,
+                            a1_scale_rebound=1.3, a1_scale_compression=0.8,
+                            a2_scale_rebound=1.6, a2_scale_compression=0.7)
 
 REAL_OUTPUTS = ["f", "f_gas", "f_damp", "p12", "p32", "p30", "beta", "lossPower", "energy"]
 
@@ -250,6 +274,11 @@ RANGES = {
     "a2": (0.0, None, True), "gamma": (1.0, None, False), "V0": (0.0, None, True),
     "p0": (0.0, None, True), "n": (1, None, False), "nu": (0.0, None, True),
     "k": (0.0, None, True), "m": (0.0, None, True), "X_i": (0.0, None, True),
+    "reliefSetting": (1, 3, False), "p_relief_rebound": (0.0, None, True),
+    "p_relief_compression": (0.0, None, True), "F_relief_rebound": (0.0, None, True),
+    "F_relief_compression": (0.0, None, True), "a1_scale_rebound": (0.0, None, True),
+    "a1_scale_compression": (0.0, None, True), "a2_scale_rebound": (0.0, None, True),
+    "a2_scale_compression": (0.0, None, True),
 }
 
 
@@ -284,7 +313,8 @@ def test_the_fmu_enforces_the_declared_bounds(new_slave, name):
     assert status(below) == fc.ERROR, (name, below)
     if hi is not None:
         assert status(hi) == fc.OK, (name, hi)
-        assert status(math.nextafter(hi, math.inf)) == fc.ERROR, (name, hi)
+        above = hi + 1 if is_int else math.nextafter(hi, math.inf)
+        assert status(above) == fc.ERROR, (name, hi)
 
 
 # ---- 2. simulation with fmpy against the paper -----------------------------------------------
@@ -403,7 +433,7 @@ def other_value(v):
         return {"s_rel": 0.0375, "v_rel": -0.0123}[v.name]
     if v.type == "Boolean":
         return not PAPER[v.name]
-    value = CUSTOM[v.name]
+    value = CUSTOM[v.name] if v.name in CUSTOM else CUSTOM_PER_DIRECTION[v.name]
     return value
 
 
@@ -455,11 +485,19 @@ def test_parameters_are_settable_before_initialization_ends(new_slave, hd_model_
         st, x = get1(sl, v)
         assert st == fc.OK
         assert x == other_value(v) or (v.type == "Boolean" and bool(x) == other_value(v)), (v.name, x)
-    lam, alpha, p12_o, _ = paper_parameters(dict(CUSTOM, relief=False))
-    st, got = sl.get_real([VR["lambda"], VR["alpha"], VR["p12_limit"]])
-    assert st == fc.OK
-    for x, e, name in zip(got, (lam, alpha, p12_o), ("lambda", "alpha", "p12_limit")):
-        assert_close(x, e, name)
+    # lambda, alpha and p12_limit are the rebound direction's: the orifice areas times their
+    # rebound scales, and with reliefSetting = 3 the limit F_relief_rebound/alpha.
+    q = CUSTOM_PER_DIRECTION
+    for d in ("rebound", "compression"):
+        lam, alpha, _, _ = paper_parameters(dict(CUSTOM, a1=CUSTOM["a1"] * q[f"a1_scale_{d}"],
+                                                 a2=CUSTOM["a2"] * q[f"a2_scale_{d}"]))
+        p12_o = q[f"F_relief_{d}"] / alpha
+        names = ("lambda", "alpha", "p12_limit") if d == "rebound" else (
+            "lambda_compression", "alpha_compression", "p12_limit_compression")
+        st, got = sl.get_real([VR[n] for n in names])
+        assert st == fc.OK
+        for x, e, name in zip(got, (lam, alpha, p12_o), names):
+            assert_close(x, e, name)
 
 
 @pytest.mark.parametrize("state", ["StepComplete", "Terminated"])
@@ -483,7 +521,8 @@ def test_parameters_are_refused_after_initialization(new_slave, hd_model_descrip
 def test_tunable_parameters_change_between_steps(new_slave, hd_model_description):
     """nu and X_i are tunable: set between steps, they move the relief limit of eq. (15) at once."""
     tunable = {v.name for v in variables(hd_model_description, "parameter") if v.variability == "tunable"}
-    assert tunable == {"nu", "X_i"}
+    assert tunable == {"nu", "X_i", "reliefSetting", "p_relief_rebound", "p_relief_compression",
+                       "F_relief_rebound", "F_relief_compression"}
     p = dict(PAPER)
     sl = new_slave().goto("StepComplete")
     s, v = 0.0, 0.2  # the relief valve is open

@@ -18,7 +18,7 @@ from fmpy.ssp.ssd import read_ssv as fmpy_read_ssv
 
 from quartercar import presets
 
-EXPECTED = ["car_front_symmetric", "paper_conventional_n2", "paper_conventional_n4",
+EXPECTED = ["car_front", "car_front_symmetric", "paper_conventional_n2", "paper_conventional_n4",
             "paper_conventional_n6", "paper_modified_nu0.7", "paper_modified_nu1.0",
             "paper_modified_nu1.5"]
 
@@ -90,12 +90,17 @@ def test_the_reader_refuses_malformed_files(tmp_path):
 # ---- 3. simulation against the formulas --------------------------------------------------------
 
 def damper_formulas(p, s, v):
-    """f_damp and f_gas of docs/model.md, eqs. (3)-(11), (15) and the split form (D7)."""
+    """f_damp and f_gas of docs/model.md, eqs. (3)-(11), (15) and the split form (D7), with the
+    orifice areas and the relief setting of the direction of motion (D15)."""
     n, rho = p["n"], p["rho"]
-    c = rho / (2 * n * n * p["Cd1"] ** 2) * (p["A_P"] / p["a1"]) ** 2          # eq. (3) coefficient
-    c_foot = rho / (2 * p["Cd2"] ** 2) * (p["A_R"] / p["a2"]) ** 2             # eq. (4) coefficient
+    d = "rebound" if v > 0 else "compression"
+    a1, a2 = p["a1"] * p[f"a1_scale_{d}"], p["a2"] * p[f"a2_scale_{d}"]
+    c = rho / (2 * n * n * p["Cd1"] ** 2) * (p["A_P"] / a1) ** 2                # eq. (3) coefficient
+    c_foot = rho / (2 * p["Cd2"] ** 2) * (p["A_R"] / a2) ** 2                   # eq. (4) coefficient
     alpha = p["A_P"] + c_foot / c * p["A_R"]                                      # (9), (10)
-    limit = p["nu"] * p["k"] * p["X_i"] / alpha                                   # (15)
+    limit = {1: p["nu"] * p["k"] * p["X_i"] / alpha,                              # (15)
+             2: p[f"p_relief_{d}"],
+             3: p[f"F_relief_{d}"] / alpha}[p["reliefSetting"]]
     p12 = c * v * abs(v)
     if not p["relief"] or abs(p12) < limit:
         f_damp = p["A_P"] * p12 + p["A_R"] * c_foot * v * abs(v)                  # (2), = alpha*p12
@@ -112,7 +117,7 @@ POINTS = [(0.0, 0.0), (0.0, 0.005), (0.01, -0.02), (-0.03, 0.1), (0.02, -0.25), 
           (-0.05, -0.5), (0.04, 1.0), (0.0, -1.0)]
 
 
-def simulate(fmu, start_values, points):
+def simulate(fmu, start_values, points, extra=()):
     h = 1.0 / 64
     rows = []
     for i, (s, v) in enumerate(points):
@@ -120,7 +125,7 @@ def simulate(fmu, start_values, points):
     table = np.array(rows, dtype=[("time", float), ("s_rel", float), ("v_rel", float)])
     return fmpy.simulate_fmu(str(fmu), start_time=0.0, stop_time=len(points) * h, step_size=h,
                              output_interval=h, input=table, start_values=start_values,
-                             output=["s_rel", "v_rel", "f_damp", "f_gas", "f"])
+                             output=["s_rel", "v_rel", "f_damp", "f_gas", "f", *extra])
 
 
 @pytest.mark.parametrize("name", EXPECTED)
@@ -155,3 +160,33 @@ def test_headline_numbers(hd_fmu_path):
     car = [force(fmu, "car_front_symmetric", v) for v in (0.5, 1.0, -0.5, -1.0)]
     assert car[0] == pytest.approx(801.4, rel=5e-4) and car[1] == pytest.approx(1201.5, rel=5e-4)
     assert car[2] == -car[0] and car[3] == -car[1]
+
+
+def test_the_asymmetric_car_damper_hits_its_targets(hd_fmu_path):
+    """car_front (presets/README.md): rebound 1.0 kN at its knee (0.150 m/s, the rebound valve's
+    opening force F_relief_rebound) and 1.8 kN at 1 m/s, compression 0.40 kN at 0.120 m/s and
+    0.80 kN at 1 m/s; rebound 2-2.5x compression at 0.5 m/s. The targets are round numbers;
+    a1, a2 and the scales are rounded to 3 digits, hence 0.3 %."""
+    p = presets.load_preset("car_front")
+    vs = [0.05, 0.1, 0.5, 1.0, -0.05, -0.1, -0.5, -1.0]
+    res = simulate(hd_fmu_path, p, [(0.0, v) for v in vs])
+    f = dict(zip(vs, res["f_damp"][1:]))
+    for v in vs:   # the FMU against the formulas written out above
+        assert f[v] == pytest.approx(damper_formulas(p, 0.0, v)[0], rel=1e-9)
+    assert f[1.0] == pytest.approx(1800, rel=3e-3) and f[-1.0] == pytest.approx(-800, rel=3e-3)
+    assert f[0.5] == pytest.approx(1186, rel=3e-3) and f[-0.5] == pytest.approx(-495.7, rel=3e-3)
+    assert 2.0 < f[0.5] / -f[-0.5] < 2.5
+    # the valves open where f_damp reaches the opening forces (eq. 3 reaches (p12)_o)
+    def knee(d):
+        a1, a2 = p["a1"] * p[f"a1_scale_{d}"], p["a2"] * p[f"a2_scale_{d}"]
+        c = p["rho"] / (2 * p["n"] ** 2 * p["Cd1"] ** 2) * (p["A_P"] / a1) ** 2
+        c_foot = p["rho"] / (2 * p["Cd2"] ** 2) * (p["A_R"] / a2) ** 2
+        return math.sqrt(p[f"F_relief_{d}"] / (p["A_P"] * c + p["A_R"] * c_foot))
+    assert knee("rebound") == pytest.approx(0.150, rel=3e-3)
+    assert knee("compression") == pytest.approx(0.120, rel=3e-3)
+    kr, kc = knee("rebound"), knee("compression")
+    res = simulate(hd_fmu_path, p, [(0.0, 1.001 * kr), (0.0, 0.999 * kr), (0.0, -1.001 * kc),
+                                    (0.0, -0.999 * kc)], extra=["valve"])
+    assert list(res["valve"][1:]) == [1, 0, -1, 0]
+    fk = res["f_damp"][1:]
+    assert fk[0] == pytest.approx(1000.0, rel=3e-3) and fk[2] == pytest.approx(-400.0, rel=3e-3)

@@ -54,9 +54,9 @@ pub enum Vr {
     Alpha = 201,
     P12Limit = 202,
     FPreload = 203,
-    LambdaCompression = 204,
-    AlphaCompression = 205,
-    P12LimitCompression = 206,
+    LambdaCompression = 210,
+    AlphaCompression = 211,
+    P12LimitCompression = 212,
 }
 
 const D: Params = Params::DEFAULT;
