@@ -159,19 +159,19 @@ pub fn check_cross(p: &Params) -> Result<Derived, String> {
         ),
     ] {
         let lambda_from = format!(
-            "Cd1 = {}, Cd2 = {}, n = {}, a1 = {} m2, a2 = {} m2, a1_scale_{name} = {a1s}, a2_scale_{name} = {a2s}, A_R = {} m2, A_P = {} m2",
+            "Cd1 = {}, Cd2 = {}, n = {}, a1 = {} m2, a2 = {} m2, a1_scale_{name} = {a1s:?}, a2_scale_{name} = {a2s:?}, A_R = {} m2, A_P = {} m2",
             p.cd1, p.cd2, p.n, p.a1, p.a2, p.a_r, p.a_p
         );
         let c_from = format!(
-            "rho = {} kg/m3, n = {}, Cd1 = {}, A_P = {} m2, a1 = {} m2, a1_scale_{name} = {a1s}",
+            "rho = {} kg/m3, n = {}, Cd1 = {}, A_P = {} m2, a1 = {} m2, a1_scale_{name} = {a1s:?}",
             p.rho, p.n, p.cd1, p.a_p, p.a1
         );
         let limit_from = match p.relief_setting {
             physics::RELIEF_FROM_PRESSURE => {
-                format!("reliefSetting = 2, p_relief_{name} = {p_set} Pa")
+                format!("reliefSetting = 2, p_relief_{name} = {p_set:?} Pa")
             }
             physics::RELIEF_FROM_FORCE => format!(
-                "reliefSetting = 3, F_relief_{name} = {f_set} N, alpha_{name} = {} m2",
+                "reliefSetting = 3, F_relief_{name} = {f_set:?} N, alpha_{name} = {} m2",
                 dir.alpha
             ),
             _ => format!(
