@@ -79,13 +79,17 @@ def main(argv=None):
     ax[1, 0].set_ylim(-60, 60)
     for n in car:
         v, fd = curves[n]
-        ax[1, 1].plot(v, fd, label=n, color="k")
-        for vv in (0.5, 1.0):
+        symmetric = n.endswith("symmetric")
+        ax[1, 1].plot(v, fd, label=n, color="0.6" if symmetric else "k", lw=1 if symmetric else 1.5)
+        if symmetric:
+            continue
+        # the asymmetric preset: its forces at the reference velocities, both directions
+        for vv in (0.5, 1.0, -0.5, -1.0):
             fv = float(np.interp(vv, v, fd))
-            ax[1, 1].plot([vv, -vv], [fv, -fv], "o", color="C3")
+            ax[1, 1].plot([vv], [fv], "o", color="C3")
             ax[1, 1].annotate(f"{fv:.0f} N at {vv:g} m/s", (vv, fv), textcoords="offset points",
-                              xytext=(-125, -3), fontsize=8)
-    ax[1, 1].set_title("car-sized front damper (symmetric)", fontsize=10)
+                              xytext=(-125 if vv > 0 else 8, -3), fontsize=8)
+    ax[1, 1].set_title("car-sized front damper: rebound / compression (car_front)", fontsize=10)
     for a in ax.flat:
         a.grid(True, alpha=0.3)
         a.axhline(0, color="0.5", lw=0.5)

@@ -212,6 +212,18 @@ const VRS: &[u32] = &[
     u32::MAX,
     0x8000_0001,
     117,
+    120,
+    121,
+    122,
+    123,
+    124,
+    125,
+    126,
+    127,
+    128,
+    210,
+    211,
+    212,
 ];
 
 impl Input<'_> {
@@ -1020,6 +1032,7 @@ impl Harness {
                     for (&vr, &x) in vrs.iter().zip(&out) {
                         match vr {
                             110 => assert_eq!(x, m.params.n),
+                            120 => assert_eq!(x, m.params.relief_setting),
                             17 => {
                                 assert!((-1..=1).contains(&x), "valve = {x}");
                                 assert_eq!(x, m.valve, "fmi2GetInteger(valve)");
@@ -1074,10 +1087,22 @@ impl Harness {
                     assert_eq!(st, S_ERROR);
                 }
                 if st == S_OK {
-                    if let Some(&x) = vals.last() {
-                        assert_eq!(self.slots[s].inst().model().params.n, x);
-                        assert!(vrs.iter().all(|&v| v == 110));
-                        assert!(x >= 1, "n = {x} accepted");
+                    let p = self.slots[s].inst().model().params;
+                    for (k, (&vr, &x)) in vrs.iter().zip(&vals).enumerate() {
+                        if vrs[k + 1..].contains(&vr) {
+                            continue; // the last value of a value reference counts
+                        }
+                        match vr {
+                            110 => {
+                                assert_eq!(p.n, x);
+                                assert!(x >= 1, "n = {x} accepted");
+                            }
+                            120 => {
+                                assert_eq!(p.relief_setting, x);
+                                assert!((1..=3).contains(&x), "reliefSetting = {x} accepted");
+                            }
+                            _ => panic!("fmi2SetInteger OK for vr {vr}"),
+                        }
                     }
                 }
             }
@@ -1484,6 +1509,14 @@ impl Harness {
                     113 => m.params.k,
                     114 => m.params.m,
                     115 => m.params.x_i,
+                    121 => m.params.p_relief_rebound,
+                    122 => m.params.p_relief_compression,
+                    123 => m.params.f_relief_rebound,
+                    124 => m.params.f_relief_compression,
+                    125 => m.params.a1_scale_rebound,
+                    126 => m.params.a1_scale_compression,
+                    127 => m.params.a2_scale_rebound,
+                    128 => m.params.a2_scale_compression,
                     _ => panic!("fmi2SetReal OK for vr {vr}"),
                 };
                 assert_eq!(got.to_bits(), x.to_bits(), "{} not stored as given", v.name);
@@ -1634,7 +1667,8 @@ impl Harness {
         // Format version 2 (fmi2/state.rs, Damper::encode): 0 magic, 8 version, 12 guid,
         // 50 kind, 51 mode, 52 time, 60 stop flag, 61 stop time, HEADER = 69: 14 parameter
         // reals, 7 model reals (s_rel, v_rel, ds, dv, energy), n, flags (relief | split << 1),
-        // valve, reported valve, tracking; then the checksum.
+        // valve, reported valve, tracking, 8 per-direction parameter reals, reliefSetting;
+        // then the checksum.
         const H: usize = state::HEADER;
         const MODEL: usize = H + 14 * 8;
         const N: usize = MODEL + 7 * 8;
@@ -1642,12 +1676,19 @@ impl Harness {
         const VALVE: usize = FLAGS + 1;
         const REPORTED: usize = VALVE + 4;
         const TRACKING: usize = REPORTED + 4;
-        const _: () = assert!(TRACKING + 1 + 8 == SIZE);
+        const DIR: usize = TRACKING + 1;
+        const SETTING: usize = DIR + 8 * 8;
+        const _: () = assert!(SETTING + 4 + 8 == SIZE);
         match sel % 8 {
             0 => b[51] = inp.u8() % 11,
             1 => {
-                let at = H + 8 * (usize::from(inp.u8()) % 14);
-                b[at..at + 8].copy_from_slice(&inp.f64().to_le_bytes());
+                let k = usize::from(inp.u8()) % 23;
+                if k == 22 {
+                    b[SETTING..SETTING + 4].copy_from_slice(&inp.i32().to_le_bytes());
+                } else {
+                    let at = if k < 14 { H + 8 * k } else { DIR + 8 * (k - 14) };
+                    b[at..at + 8].copy_from_slice(&inp.f64().to_le_bytes());
+                }
             }
             2 => b[N..N + 4].copy_from_slice(&inp.i32().to_le_bytes()),
             3 => {
