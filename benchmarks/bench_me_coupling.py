@@ -30,7 +30,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
 
 from quartercar.bump import peaks_of, transient  # noqa: E402
 from quartercar.fmu_master import FmuDamper, default_fmu_path  # noqa: E402
-from quartercar.me_coupling import MeDamper, SplitDamperParams, transient_me  # noqa: E402
+from quartercar.me_coupling import MeDamper, transient_me  # noqa: E402
 from quartercar.model import Bump, QuarterCar  # noqa: E402
 from quartercar.reference import BumpRoad, QuarterCarRef, reference_transient  # noqa: E402
 from quartercar.sweep import conventional, modified  # noqa: E402
@@ -38,8 +38,8 @@ from quartercar.sweep import conventional, modified  # noqa: E402
 T_END = 3.0
 TOL = 0.005
 KEYS = ("x_max", "x_min", "xd_absmax", "x1_max", "x1_min")
-CASES = {"conv": conventional(2), "mod": modified(2, 1.0),
-         "split": SplitDamperParams(**modified(2, 1.0).as_dict(), reliefSplit=True)}
+CASES = {"conv": conventional(2), "mod": modified(2, 1.0, reliefSplit=False),
+         "split": modified(2, 1.0, reliefSplit=True)}
 
 
 def bench(name, measured, goal="-", met="-"):

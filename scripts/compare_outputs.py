@@ -43,7 +43,7 @@ VR = {
     "valve": 17, "lossPower": 18, "energy": 19,
     "rho": 100, "Cd1": 101, "Cd2": 102, "A_P": 103, "A_R": 104, "a1": 105, "a2": 106,
     "gamma": 107, "V0": 108, "p0": 109, "n": 110, "relief": 111, "nu": 112, "k": 113,
-    "m": 114, "X_i": 115,
+    "m": 114, "X_i": 115, "reliefSplit": 116,
 }
 
 # Defaults of docs/interface.md.
@@ -51,6 +51,7 @@ DEFAULTS = {
     "rho": 797.18, "Cd1": 0.7, "Cd2": 0.7, "A_P": 2.513e-3, "A_R": 3.1416e-4,
     "a1": 3.1416e-6, "a2": 3.1416e-6, "gamma": 1.4, "V0": 1.9e-4, "p0": 13.7e5,
     "n": 2, "relief": True, "nu": 1.0, "k": 16000.0, "m": 240.0, "X_i": 1.86e-3,
+    "reliefSplit": True,
 }
 
 
@@ -92,12 +93,16 @@ def expected_outputs(p, s, v):
     lam, alpha, limit = calculated(p)
     n = p["n"]
     raw = p["rho"] / (2 * n * n * p["Cd1"] ** 2) * (p["A_P"] / p["a1"]) ** 2 * v * abs(v)
+    p32 = lam * raw
     if p["relief"] and abs(raw) >= limit:
         sgn = 1.0 if v > 0 else -1.0
         p12, valve = limit * sgn, int(sgn)
+        if not p["reliefSplit"]:  # eq. (11) as printed caps the foot orifice's p32 as well
+            p32 = lam * p12
     else:
         p12, valve = raw, 0
-    f_damp = alpha * p12
+    # eq. (2) without the gas term: alpha*p12 except with a valve open in the split form (D7)
+    f_damp = p["A_P"] * p12 + p["A_R"] * p32
     vol = p["V0"] + p["A_R"] * s
     assert vol > 0, "input outside the domain of eq. (5)"
     g = p["gamma"]
@@ -106,7 +111,7 @@ def expected_outputs(p, s, v):
     beta = 0.0 if v == 0 else f_damp / (2 * math.sqrt(p["m"] * p["k"]) * v)
     return {
         "f": f_gas + f_damp, "f_gas": f_gas, "f_damp": f_damp, "p12": p12,
-        "p32": lam * p12, "p30": p30, "beta": beta, "valve": valve,
+        "p32": p32, "p30": p30, "beta": beta, "valve": valve,
         "lossPower": f_damp * v,
     }
 

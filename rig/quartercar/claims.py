@@ -1,5 +1,10 @@
 """The paper's qualitative claims, evaluated on sweep rows and bump transients (-> docs/claims.md).
 
+:func:`compute` runs the paper's sweeps and bumps once per relief form of :data:`FORMS` (the FMU's
+default split form, eq. (11) as printed, and both with the relief limit of eq. (15) taken from
+the tyre stiffness, k = k_t) and :func:`side_by_side` writes them as one table with a column per
+form; ``python -m quartercar claims --out docs/claims.md`` is the command.
+
 Definitions used for "peaks" (documented in docs/rig.md):
 * first peak  = maximum of the transmissibility for f <  F_SPLIT (sprung-mass band),
 * second peak = maximum for f >= F_SPLIT,
@@ -61,6 +66,17 @@ def low_frequency_agreement(rows_a, rows_b, key, rtol=1e-3):
             break
         f_ok = fi
     return f_ok, float(rel[0])
+
+
+def _bands(grid, sel):
+    """'a-b Hz, c Hz' for the runs of consecutive grid frequencies in sel."""
+    idx = [grid.index(f) for f in sel]
+    runs, start = [], idx[0]
+    for a, b in zip(idx, idx[1:] + [None]):
+        if b != a + 1:
+            runs.append((grid[start], grid[a]))
+            start = b
+    return ", ".join(f"{lo:.2f} Hz" if lo == hi else f"{lo:.2f}-{hi:.2f} Hz" for lo, hi in runs)
 
 
 #: The quantities of a sweep row the claims use.
@@ -133,10 +149,11 @@ def evaluate(qc: dict, bumps: dict, bump_t_after: float = 0.09):
         m2 < v2, "modified_lowers_second_peak")
     hf = [r for r in c2 if r["freq_hz"] >= 4.0]
     hm = [r for r in m10 if r["freq_hz"] >= 4.0]
-    better = sum(1 for a, b in zip(hf, hm) if b["T_vel_peak"] < a["T_vel_peak"])
+    worse = [a["freq_hz"] for a, b in zip(hf, hm) if not b["T_vel_peak"] < a["T_vel_peak"]]
     add("modified is superior to conventional at higher frequencies", "Fig. 6 text",
-        f"modified lower at {better} of {len(hf)} frequencies ≥ 4 Hz (not in the band of its own "
-        f"wheel-hop peak near 11 Hz)", better == len(hf), "modified_better_at_high_frequency")
+        f"modified lower at {len(hf) - len(worse)} of {len(hf)} frequencies ≥ 4 Hz"
+        + (f"; not lower at {_bands([a['freq_hz'] for a in hf], worse)}" if worse else ""),
+        not worse, "modified_better_at_high_frequency")
     (g1, w1), (g2, w2) = split_peaks(c2, "T_disp_peak")
     (h1, u1), (h2, u2) = split_peaks(c4, "T_disp_peak")
     add("n=4 lowers the second displacement-transmissibility peak", "Fig. 7",
@@ -191,8 +208,7 @@ def evaluate(qc: dict, bumps: dict, bump_t_after: float = 0.09):
             0 < r1 < 0.2, "bump_unsprung_slightly_larger")
         u2, um = oscillation_count(t, x12, bump_t_after), oscillation_count(t, x1m, bump_t_after)
         add("bump: modified unsprung response has fewer oscillations", "Fig. 12 text",
-            f"extrema > 10 % of max in 0.09-3 s: conventional {u2}, modified {um} (the relief force limit "
-            f"ν·k·X_i leaves the wheel-hop mode lightly damped)", um < u2,
+            f"extrema > 10 % of max in 0.09-3 s: conventional {u2}, modified {um}", um < u2,
             "bump_unsprung_fewer_oscillations")
         o6 = oscillation_count(t, x6, bump_t_after)
         add("bump n=6: conventional peak slightly lower than n=2, fewer oscillations", "Fig. 13 text",
@@ -203,6 +219,106 @@ def evaluate(qc: dict, bumps: dict, bump_t_after: float = 0.09):
             f"max x: conventional {np.max(x6):.4f} m, modified {np.max(xm6):.4f} m; extrema {o6} vs {om6}",
             np.max(xm6) < np.max(x6) and om6 < o6, "bump_n6_modified_better_than_conventional")
     return out
+
+
+#: docs/claims.md: the CLI writes everything above this heading, and keeps what follows it.
+NOTES_MARK = "## Notes"
+
+#: The relief forms compared in docs/claims.md: (column id, column title, damper overrides). The
+#: first is the FMU's default (docs/model.md D7: the relief valves bypass the piston only); the
+#: k = k_t columns are the other reading of eq. (15) (docs/model.md D6), for both forms.
+FORMS = (
+    ("split", "split relief (default)", {}),
+    ("eq11", "eq. (11) as printed", {"reliefSplit": False}),
+    ("split_kt", "split, k = k_t", {"k": "k_t"}),
+    ("eq11_kt", "eq. (11), k = k_t", {"reliefSplit": False, "k": "k_t"}),
+)
+#: Cases without relief valves: reliefSplit and the relief limit's k (eqs. 11, 15) do not enter
+#: their force, so they are computed once and shared by every column.
+SHARED_CASES = ("qc_conv_n2", "qc_conv_n4", "bump_conv_n2", "bump_conv_n6")
+
+
+def compute(fmu, freqs, n_workers=2, scheduler=None, progress=False, options=None, vehicle=(),
+            overrides=None, bump_road=None, bump_time=3.0, forms=FORMS, report=True, rows=None):
+    """Sweeps and bumps of the paper's cases for every relief form -> (rows, bumps, {form id: claims}).
+
+    rows: every sweep row (the relief cases' names prefixed with "<form id>:"); bumps: {name:
+    (t, x, xd, x1)}, likewise. Raises FailedPoints if a sweep point failed. Given ``rows`` (of an
+    earlier run, e.g. read back from its CSV) the sweeps are not run again; they must cover every
+    case at every frequency."""
+    from .bump import transient
+    from .figures import bump_cases, quartercar_cases
+    from .model import Bump, QuarterCar
+    from .sweep import Case, _damper, by_case, sweep
+    base = dict(overrides or {})
+    k_t = QuarterCar(**dict(vehicle)).k_t
+    forms = [(f, t, {k: (k_t if v == "k_t" else v) for k, v in ov.items()}) for f, t, ov in forms]
+    cases = [c for c in quartercar_cases(base, vehicle=vehicle) if c.name in SHARED_CASES]
+    bcases = [c for c in bump_cases(base) if c.name in SHARED_CASES]
+    for fid, _, ov in forms:
+        o = {**base, **ov}
+        cases += [Case(f"{fid}:{c.name}", c.damper, c.model, c.vehicle, c.label)
+                  for c in quartercar_cases(o, vehicle=vehicle) if c.name not in SHARED_CASES]
+        bcases += [Case(f"{fid}:{c.name}", c.damper, label=c.label) for c in bump_cases(o) if c.name not in SHARED_CASES]
+    if rows is None:
+        rows = sweep(cases, freqs, fmu, n_workers=n_workers, scheduler=scheduler, progress=progress,
+                     options=options, desc="claims sweeps", report=report)
+    else:
+        have = {(r["case"], round(float(r["freq_hz"]), 6)) for r in rows}
+        missing = [(c.name, f) for c in cases for f in freqs if (c.name, round(float(f), 6)) not in have]
+        if missing or len(rows) != len(cases) * len(freqs):
+            raise ValueError(f"the given sweep rows do not match the claims' cases and frequencies "
+                             f"({len(rows)} rows for {len(cases)} cases x {len(freqs)} frequencies; "
+                             f"missing e.g. {missing[:3]})")
+    road = bump_road or Bump()
+    bumps = {}
+    for c in bcases:
+        r = transient(_damper(fmu, c.damper), road=road, model=QuarterCar(**dict(vehicle)), t_end=bump_time)
+        bumps[c.name] = (r.t, r.y[:, 0], r.y[:, 1], r.y[:, 2])
+    qc = by_case(rows)
+    return rows, bumps, {fid: evaluate(form_view(qc, fid), form_view(bumps, fid)) for fid, _, _ in forms}
+
+
+def form_view(d: dict, fid: str) -> dict:
+    """The cases of one column of :func:`compute`'s output ({name: ...}) under their own names:
+    the shared conventional cases and the form's relief cases without their "<form id>:" prefix."""
+    return {n.split(":", 1)[-1]: v for n, v in d.items() if ":" not in n or n.startswith(fid + ":")}
+
+
+def side_by_side_header(freqs, overrides, vehicle=(), forms=FORMS):
+    """The first paragraph of docs/claims.md: what produced it, what each column is."""
+    def setting(ov):
+        return ", ".join(f"{k}={v}" for k, v in ov.items()) or "the FMU's defaults"
+    cols = "; ".join(f"{t}: {setting(ov)}" for _, t, ov in forms)
+    return ("# The paper's claims against our model\n\nGenerated by `python -m quartercar claims --out docs/claims.md` "
+            f"({len(freqs)} frequencies {min(freqs):g}-{max(freqs):g} Hz; damper overrides for every column: "
+            f"{overrides or 'none'}; vehicle overrides: {dict(vehicle) or 'none'}). Columns: {cols} "
+            "(k_t: the vehicle's tyre stiffness). The conventional dampers (no relief valves) are the same "
+            "in every column. Definitions of peaks and oscillation counts: docs/rig.md.")
+
+
+def side_by_side(results, header="", forms=FORMS):
+    """One table, a column per relief form (holds yes/no), the default form's numbers, the counts;
+    then the numbers of every form."""
+    ids = [f for f, _, _ in forms]
+    titles = {f: t for f, t, _ in forms}
+    first = results[ids[0]]
+    lines = [header, "", "| # | claim (paper) | where | our number (" + titles[ids[0]] + ") | "
+             + " | ".join(titles[f] for f in ids) + " |", "|---|---|---|---|" + "---|" * len(ids)]
+    for i, c in enumerate(first, 1):
+        lines.append(f"| {i} | {c['claim']} | {c['paper']} | {c['measured']} | "
+                     + " | ".join("yes" if results[f][i - 1]["holds"] else "**no**" for f in ids) + " |")
+    lines.append("| | **claims that hold** | | | " + " | ".join(
+        f"**{sum(c['holds'] for c in results[f])} of {len(results[f])}**" for f in ids) + " |")
+    for f in ids[1:]:
+        lines += ["", f"## {titles[f]}: our numbers", "", "| # | our number | holds |", "|---|---|---|"]
+        lines += [f"| {i} | {c['measured']} | {'yes' if c['holds'] else '**no**'} |" for i, c in enumerate(results[f], 1)]
+    return "\n".join(lines) + "\n"
+
+
+def counts(results, forms=FORMS):
+    """{form id: number of claims that hold}."""
+    return {f: sum(c["holds"] for c in results[f]) for f, _, _ in forms}
 
 
 def markdown(claims, header=""):

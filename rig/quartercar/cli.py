@@ -3,6 +3,7 @@
 Sub-commands
 ------------
 figures          all figures (or --only fig06,fig07,...) + their CSVs into --out
+claims           the paper's claims for every relief form side by side (-> docs/claims.md)
 sweep            transmissibility sweep of user-defined cases into one CSV
 bump             bump (or CSV road profile) transient of user-defined cases into one CSV
 fullcar          full (7-DOF) or half car on a random road, an event or a CSV road: time series + KPIs
@@ -191,6 +192,45 @@ def cmd_figures(args):
     return 0
 
 
+def cmd_claims(args):
+    """The paper's claims, one column per relief form (quartercar.claims.FORMS) -> --out (markdown)."""
+    from . import claims as C
+    from .model import Bump, QuarterCar
+    from .sweep import write_csv
+    st = _settings(args, QuarterCar)
+    fixed = [k for k in ("relief", "reliefSplit", "k") if k in st.damper]
+    if fixed:
+        raise CliError(f"{st.source.get(fixed[0], '--set')} {fixed[0]}=...: the claims command sets "
+                       "relief (per case), reliefSplit and k (per column) itself; remove it")
+    veh = tuple(sorted(st.vehicle.items()))
+    freqs = _freqs(args)
+    t0 = time.perf_counter()
+    road = Bump(h=args.bump_h, u0=args.bump_u0, speed=args.bump_speed)
+    given = None
+    if args.rows:
+        from .sweep import read_csv
+        given = read_csv(args.rows)
+    try:
+        rows, _, results = C.compute(args.fmu, freqs, n_workers=args.workers, scheduler=args.scheduler,
+                                     progress=not args.no_progress, options=_opts(args), vehicle=veh,
+                                     overrides=st.damper, bump_road=road, bump_time=args.bump_time, rows=given)
+    except ValueError as e:
+        raise CliError(f"claims: {e}") from None
+    text = C.side_by_side(results, C.side_by_side_header(freqs, st.damper, veh))
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    old = open(args.out).read() if os.path.exists(args.out) else ""
+    # a hand-written part after the generated one (docs/claims.md's notes) is kept
+    notes = old[old.index(C.NOTES_MARK):] if C.NOTES_MARK in old else ""
+    with open(args.out, "w") as fh:
+        fh.write(text + ("\n" + notes if notes else ""))
+    if args.csv:
+        write_csv(rows, args.csv)
+    n = C.counts(results)
+    print("claims that hold: " + ", ".join(f"{t} {n[f]} of {len(results[f])}" for f, t, _ in C.FORMS)
+          + f" -> {args.out} ({time.perf_counter() - t0:.0f} s)")
+    return 0
+
+
 def cmd_sweep(args):
     from .model import QuarterCar, SDOF
     from .sweep import Case, sweep, write_csv
@@ -280,6 +320,21 @@ def main(argv=None):
     bump_args(pf)
     _common(pf)
     pf.set_defaults(func=cmd_figures)
+
+    pc = sub.add_parser("claims", help="the paper's claims for every relief form side by side (markdown)")
+    pc.add_argument("--out", default="results/claims.md",
+                    help="markdown file (default results/claims.md; docs/claims.md is the committed one: "
+                         "a part after its '## Notes' heading is kept)")
+    pc.add_argument("--csv", default=None, help="also write every sweep row to this CSV")
+    pc.add_argument("--rows", default=None, metavar="CSV",
+                    help="take the sweep rows from a CSV written by --csv of an earlier run with the same "
+                         "frequencies and settings instead of sweeping again (the bumps are run)")
+    pc.add_argument("--refine", default="10.9:11.4:0.05",
+                    help="extra frequencies a:b:step around the wheel-hop resonance (default %(default)s)")
+    freq_args(pc)
+    bump_args(pc)
+    _common(pc)
+    pc.set_defaults(func=cmd_claims)
 
     ps = sub.add_parser("sweep", help="transmissibility sweep of custom cases to CSV")
     ps.add_argument("--case", action="append", required=True,

@@ -1,5 +1,10 @@
 """Independent Python implementation of the damper formulas (paper eqs. 3-15, docs/model.md D1-D8).
 
+Both relief forms of docs/model.md D7: ``reliefSplit = True`` (the FMU's default) caps only the
+piston pressure p12 while the foot orifice keeps eq. (4), so an open valve gives
+``f_damp = A_P*(p12)_o*sgn(zd) + A_R*lambda*c12*zd|zd|``; ``reliefSplit = False`` is eq. (11) as
+printed, ``f_damp = alpha*(p12)_o*sgn(zd)``.
+
 This module does NOT use the FMU. It is the damper of the reference integrator
 (:mod:`quartercar.reference`) against which the FMU-coupled rig is checked, and it is
 written from the paper, not from the Rust sources.
@@ -33,6 +38,7 @@ class DamperParams:
     p0: float = 13.7e5
     n: int = 2
     relief: bool = True
+    reliefSplit: bool = True  # docs/model.md D7: the relief valves bypass the piston only
     nu: float = 1.0
     k: float = 16000.0
     m: float = 240.0
@@ -85,7 +91,7 @@ class DamperParams:
     @property
     def label(self) -> str:
         if self.relief:
-            return f"modified n={self.n} nu={self.nu:g}"
+            return f"modified n={self.n} nu={self.nu:g}" + ("" if self.reliefSplit else " eq.11")
         return f"conventional n={self.n}"
 
 
@@ -113,13 +119,17 @@ def valve(zd, p: DamperParams):
 
 
 def p32(zd, p: DamperParams):
-    """Foot-orifice pressure differential, eqs. (4), (10) (erratum 2)."""
+    """Foot-orifice pressure differential, eqs. (4), (10) (erratum 2); in the split form (D7) the
+    foot orifice is not relieved: lambda times the unlimited p12 of eq. (3)."""
+    if p.relief and p.reliefSplit:
+        return p.lam * p12_raw(zd, p)
     return p.lam * p12(zd, p)
 
 
 def f_damp(zd, p: DamperParams):
-    """Damping force, eqs. (8), (11)."""
-    return p.alpha * p12(zd, p)
+    """Damping force, eq. (2)'s damping part A_P*p12 + A_R*p32: alpha*p12, eqs. (8), (11), in the
+    printed form; A_P*(p12)_o*sgn(zd) + A_R*p32 with a valve open in the split form (D7)."""
+    return p.A_P * p12(zd, p) + p.A_R * p32(zd, p)
 
 
 def p30(z, p: DamperParams):
@@ -162,7 +172,8 @@ def dfdzd(zd, p: DamperParams):
     zd = np.asarray(zd, dtype=float)
     d = 2.0 * p.c_force * np.abs(zd)
     if p.relief:
-        d = np.where(np.abs(zd) >= p.v_relief, 0.0, d)
+        open_slope = 2.0 * p.A_R * p.lam * p.c12 * np.abs(zd) if p.reliefSplit else 0.0
+        d = np.where(np.abs(zd) >= p.v_relief, open_slope, d)
     return d
 
 
@@ -174,12 +185,17 @@ class ScalarDamper:
         self.c = p.c_force
         self.flim = p.alpha * p.p12_limit if p.relief else math.inf
         self.vth = p.v_relief
+        # split form (D7), valve open: f_damp = A_P*(p12)_o*sgn + c_foot*zd|zd|
+        self.split = bool(p.relief and p.reliefSplit)
+        self.fpist = p.A_P * p.p12_limit
+        self.c_foot = p.A_R * p.lam * p.c12
         self.AR, self.V0, self.g, self.p0 = p.A_R, p.V0, p.gamma, p.p0
 
     def f(self, z, zd):
-        fd = self.c * zd * abs(zd)
+        q = zd * abs(zd)
+        fd = self.c * q
         if abs(fd) >= self.flim:
-            fd = math.copysign(self.flim, zd)
+            fd = math.copysign(self.fpist, zd) + self.c_foot * q if self.split else math.copysign(self.flim, zd)
         V = self.V0 + self.AR * z
         if V <= 0:
             raise ValueError("gas volume V0 + A_R*z must stay positive (erratum 5)")
@@ -191,5 +207,5 @@ class ScalarDamper:
 
     def dfdzd(self, zd):
         if abs(zd) >= self.vth:
-            return 0.0
+            return 2.0 * self.c_foot * abs(zd) if self.split else 0.0
         return 2.0 * self.c * abs(zd)

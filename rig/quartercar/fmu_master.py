@@ -198,21 +198,15 @@ class PythonDamper:
         self.configure(params or DamperParams())
 
     def configure(self, params: DamperParams, start_time: float = 0.0):
-        self.params = p = params
-        self._c = p.c_force
-        self._flim = p.alpha * p.p12_limit if p.relief else math.inf
-        self._AR, self._V0, self._g, self._p0 = p.A_R, p.V0, p.gamma, p.p0
+        self.params = params
+        self._sd = damper_ref.ScalarDamper(params)  # both relief forms (docs/model.md D7)
 
     def kinks(self):
         p = self.params
         return [-p.v_relief, 0.0, p.v_relief] if p.relief else [0.0]
 
     def force(self, s, v):
-        fd = self._c * v * abs(v)
-        if abs(fd) >= self._flim:
-            fd = math.copysign(self._flim, v)
-        V = self._V0 + self._AR * s
-        return self._AR * self._p0 * (1.0 - (self._V0 / V) ** self._g) + fd
+        return self._sd.f(s, v)
 
     def make_reader(self, names):
         p = self.params

@@ -1,7 +1,7 @@
 """FMU parameters from the FMU's own modelDescription (no second copy of the parameter table).
 
 :class:`FmuParams` is the rig's :class:`~quartercar.damper_ref.DamperParams` plus ``extra``: FMU
-parameters the Python dataclass does not list (e.g. ``reliefSplit``); :meth:`as_dict` gives every
+parameters the Python dataclass does not list; :meth:`as_dict` gives every
 value that :class:`~quartercar.fmu_master.FmuDamper` sets on the FMU.
 """
 from __future__ import annotations
@@ -38,13 +38,6 @@ class FmuParams(DamperParams):
         d = self.as_dict()
         d.update(kw)
         return FmuParams.make(**d)
-
-    @property
-    def label(self) -> str:
-        lab = super().label
-        if self.relief and self.get("reliefSplit", False):
-            lab += " split"
-        return lab
 
 
 def to_fmu_params(p) -> FmuParams:

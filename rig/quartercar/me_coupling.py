@@ -40,20 +40,8 @@ from .fmu_master import FmuDamper, _extract, default_fmu_path
 from .model import Bump, QuarterCar
 
 
-@dataclass(frozen=True)
-class SplitDamperParams(DamperParams):
-    """DamperParams plus the FMU's ``reliefSplit`` switch (docs/model.md D7, docs/interface.md).
-
-    ``as_dict()`` contains ``reliefSplit``, so :class:`quartercar.fmu_master.FmuDamper` (the
-    Co-Simulation coupling) sets it as well.
-    """
-
-    reliefSplit: bool = False
-
-    @property
-    def label(self) -> str:
-        base = DamperParams.label.fget(self)
-        return base + (" split" if self.reliefSplit else "")
+#: Kept for older scripts: DamperParams itself now carries ``reliefSplit`` (docs/model.md D7).
+SplitDamperParams = DamperParams
 
 
 def case_params(case) -> DamperParams:
@@ -63,7 +51,7 @@ def case_params(case) -> DamperParams:
     if hasattr(case, "damper") and isinstance(case.damper, DamperParams):
         return case.damper
     if isinstance(case, dict):
-        return SplitDamperParams(**case)
+        return DamperParams(**case)
     raise TypeError(f"cannot take damper parameters from {case!r}")
 
 
@@ -426,7 +414,7 @@ def transient_me(damper, road=None, model=None, t_end: float = 3.0, dt_out: floa
     Same arguments and result as :func:`quartercar.bump.transient` (states sampled every dt_out,
     here from the integrator's dense output), plus the FMU's energy and the events.
     ``damper``: an :class:`MeDamper`, an :class:`~quartercar.fmu_master.FmuDamper` (its FMU file and
-    parameters are used) or damper parameters (DamperParams/SplitDamperParams, a case with
+    parameters are used) or damper parameters (DamperParams, a case with
     ``.damper``, a dict); a temporary instance is made and freed for the last two.
     """
     wall0 = time.perf_counter()

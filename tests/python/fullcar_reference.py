@@ -31,7 +31,7 @@ def damper_force(s, v, d):
         lim = d["nu"] * d["k"] * d["X_i"] / alpha  # eq. 15
         if abs(p12) >= lim:
             p12 = math.copysign(lim, v)  # eq. 11
-            if not d.get("reliefSplit", False):
+            if not d.get("reliefSplit", True):  # the FMU's default is the split form (D7)
                 p32 = lam * p12
     fd = d["A_P"] * p12 + d["A_R"] * p32  # = alpha p12 unless the split form keeps the unlimited p32
     vol = d["V0"] + d["A_R"] * s

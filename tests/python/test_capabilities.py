@@ -39,7 +39,7 @@ import fmu_ctypes
 
 VR = dict(s_rel=1, v_rel=2, f=10, f_gas=11, f_damp=12, p12=13, p32=14, p30=15, beta=16, valve=17,
           lossPower=18, energy=19, rho=100, Cd1=101, Cd2=102, A_P=103, A_R=104, a1=105, a2=106,
-          gamma=107, V0=108, p0=109, n=110, relief=111, nu=112, k=113, m=114, X_i=115,
+          gamma=107, V0=108, p0=109, n=110, relief=111, nu=112, k=113, m=114, X_i=115, reliefSplit=116,
           **{"lambda": 200}, alpha=201, p12_limit=202)
 OUTS = ["f", "f_gas", "f_damp", "p12", "p32", "p30", "beta", "lossPower"]
 REAL_OUTPUTS = OUTS + ["energy"]
@@ -165,6 +165,9 @@ class Sim:
             self.initialize(params, integers, booleans, start)
 
     def initialize(self, params=None, integers=None, booleans=None, start=0.0):
+        # `Paper` above is eq. (11) as printed: pinned explicitly (the FMU's default is the split
+        # form of docs/model.md D7, which tests/python/test_fmu_conformance.py and test_fmu_me.py check)
+        booleans = {"reliefSplit": False, **(booleans or {})}
         f = self.fmu
         f.setupExperiment(startTime=start)
         if params:
@@ -504,7 +507,10 @@ def test_reset_returns_parameters_to_their_starts(sim):
     assert sm.fmu.getReal([VR[k] for k in REAL_PARAMS]) == [DEFAULTS[k] for k in REAL_PARAMS]
     assert sm.fmu.getInteger([VR["n"]]) == [DEFAULTS["n"]]
     assert sm.fmu.getBoolean([VR["relief"]]) == [DEFAULTS["relief"]]
+    # reliefSplit's start is true (docs/model.md D7); Sim pinned it to false, reset restores it
+    assert sm.fmu.getBoolean([VR["reliefSplit"]]) == [True]
     assert sm.fmu.getReal([VR["s_rel"], VR["v_rel"]]) == [0.0, 0.0]
+    sm.fmu.setBoolean([VR["reliefSplit"]], [False])  # `Paper` is eq. (11) as printed
     sm.fmu.exitInitializationMode()
     sm.t = 0.0
     assert sm.out(["energy"])["energy"] == 0.0

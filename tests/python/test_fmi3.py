@@ -396,7 +396,9 @@ def test_variable_dependencies_follow_the_model_structure(new3, md3):
 
 def analytic_partials(p, s, v):
     """∂/∂s_rel and ∂/∂v_rel of (f, f_gas, f_damp, p12, lossPower), differentiated by hand from
-    eqs. (3), (5), (7), (8), (11): d(v|v|)/dv = 2|v|; 0 in v while the relief valve limits."""
+    eqs. (3), (5), (7), (8), (11): d(v|v|)/dv = 2|v|; 0 in v while the relief valve limits in
+    eq. (11) as printed; in the split form (docs/model.md D7, the default) an open valve leaves the
+    foot orifice's A_R·λ·c3·v|v|."""
     lam, alpha, p12_o, v_open = paper_parameters(p)
     c3 = p["rho"] / (2 * p["n"] ** 2 * p["Cd1"] ** 2) * (p["A_P"] / p["a1"]) ** 2
     vol = p["V0"] + p["A_R"] * s
@@ -407,6 +409,10 @@ def analytic_partials(p, s, v):
     dp12_dv = 0.0 if limited else 2 * c3 * abs(v)
     dfdamp_dv = alpha * dp12_dv
     fdamp = alpha * (p12_o * math.copysign(1, v) if limited else c3 * v * abs(v))
+    if limited and p.get("reliefSplit", True):
+        foot = p["A_R"] * lam * c3
+        dfdamp_dv = 2 * foot * abs(v)
+        fdamp = p["A_P"] * p12_o * math.copysign(1, v) + foot * v * abs(v)
     return {
         VR["f"]: (dfgas_ds, dfdamp_dv), VR["f_gas"]: (dfgas_ds, 0.0), VR["f_damp"]: (0.0, dfdamp_dv),
         VR["p12"]: (0.0, dp12_dv), VR["lossPower"]: (0.0, fdamp + v * dfdamp_dv),

@@ -65,10 +65,10 @@ INTERFACE = {
 VR = {name: row[0] for name, row in INTERFACE.items()}
 
 #: The paper's simulation parameters; n = 2 and nu = 1 (docs/model.md D8), k = k_s and m = m_s
-#: (D6); relief on (the modified damper).
+#: (D6); relief on (the modified damper), in the split form (D7): the FMU's start values.
 PAPER = dict(rho=797.18, Cd1=0.7, Cd2=0.7, A_P=2.513e-3, A_R=3.1416e-4, a1=3.1416e-6,
              a2=3.1416e-6, gamma=1.4, V0=1.9e-4, p0=13.7e5, n=2, relief=True, nu=1.0,
-             k=16000.0, m=240.0, X_i=1.86e-3, reliefSplit=False)
+             k=16000.0, m=240.0, X_i=1.86e-3, reliefSplit=True)
 
 #: A physically valid parameter set in which every value differs from the paper's.
 CUSTOM = dict(rho=870.0, Cd1=0.62, Cd2=0.81, A_P=3.1e-3, A_R=4.2e-4, a1=2.2e-6, a2=4.5e-6,
@@ -107,7 +107,7 @@ def paper_outputs(p, s, v):
     p12_eq3 = rho / (2 * n**2 * p["Cd1"] ** 2) * (p["A_P"] / p["a1"]) ** 2 * v * abs(v)
     p32_eq4 = rho / (2 * p["Cd2"] ** 2) * (p["A_R"] / p["a2"]) ** 2 * v * abs(v)
     two_sqrt_mk = 2 * math.sqrt(p["m"] * p["k"])
-    if p["relief"] and abs(p12_eq3) >= p12_o and p.get("reliefSplit"):
+    if p["relief"] and abs(p12_eq3) >= p12_o and p.get("reliefSplit", True):  # D7's default form
         # The split form of D7: the relief valves bypass the piston only; the foot orifice
         # still carries the rod's flow, eq. (4), and f_d follows eq. (2) without the gas term.
         valve = sgn(v)
@@ -316,7 +316,8 @@ def input_table(segments):
 @pytest.mark.parametrize("pset", ["paper", "custom"])
 def test_simulate_fmu_matches_the_paper(hd_fmu_path, pset, relief):
     p = dict(PAPER if pset == "paper" else CUSTOM, relief=bool(relief), reliefSplit=relief == "split")
-    start_values = {} if (pset == "paper" and relief is True) else {k: v for k, v in p.items()}
+    # the paper's values with the split relief form are the FMU's start values: simulated as they are
+    start_values = {} if (pset == "paper" and relief == "split") else {k: v for k, v in p.items()}
     segs = segments_for(p)
     stop = len(segs) * T_SEG
     outputs = ["s_rel", "v_rel", "valve", "lambda", "alpha", "p12_limit"] + REAL_OUTPUTS

@@ -111,7 +111,8 @@ def run_fmpy(fmu, t, s, v, params):
 
 
 CASES = {
-    "modified (defaults)": {},
+    "modified (defaults)": {},  # the split relief form (docs/model.md D7)
+    "modified eq. (11) as printed": {"reliefSplit": False},
     "conventional n=4": {"n": 4, "relief": False},
     "modified n=4 nu=1.3": {"n": 4, "nu": 1.3, "k": 20000.0, "X_i": 2.5e-3, "m": 300.0},
     "modified n=6 Cd2=0.6": {"n": 6, "Cd2": 0.6, "V0": 2.2e-4, "p0": 12e5, "gamma": 1.3},

@@ -2,7 +2,8 @@
 
 The vehicle states and the FMU's continuous state `energy` are integrated by one solve_ivp
 (LSODA) with the FMU's event indicators as terminal events. Checked, for the bump of eqs. (18)-(19)
-and the conventional (n=2), the modified (n=2, ν=1) and the modified split-relief (docs/model.md D7) damper:
+and the conventional (n=2), the modified (n=2, ν=1) damper with eq. (11) as printed and in the split
+relief form (docs/model.md D7, the FMU's default):
 
 * bump peaks equal those of the independent reference (scipy, own damper formulas, restarted at
   every kink; for reliefSplit a split-form damper written below from docs/model.md D7) and of the rig's
@@ -20,7 +21,7 @@ import pytest
 from quartercar import damper_ref as dr
 from quartercar.bump import peaks_of, transient
 from quartercar.fmu_master import FmuDamper
-from quartercar.me_coupling import MeDamper, SplitDamperParams, transient_me
+from quartercar.me_coupling import MeDamper, transient_me
 from quartercar.model import Bump, QuarterCar
 from quartercar.reference import BumpRoad, QuarterCarRef, Reference
 from quartercar.sweep import conventional, modified
@@ -29,8 +30,8 @@ T_END = 3.0
 KEYS = ("x_max", "x_min", "xd_absmax", "x1_max", "x1_min")
 CASES = {
     "conventional": conventional(2),
-    "modified": modified(2, 1.0),
-    "modified-split": SplitDamperParams(**modified(2, 1.0).as_dict(), reliefSplit=True),
+    "modified-eq11": modified(2, 1.0, reliefSplit=False),  # eq. (11) as printed (docs/model.md D7)
+    "modified-split": modified(2, 1.0),  # the FMU's default relief form
 }
 # Measured (docs/me-coupling.md; LSODA, rtol = atol_rel = 1e-8, this machine), worst of the three
 # dampers: peaks vs the reference 4.6e-7, whole trajectory vs the reference 1.5e-6 of each state's
@@ -76,7 +77,7 @@ _trapz = getattr(np, "trapezoid", None) or np.trapz
 
 
 def _f_damp_ref(p):
-    if getattr(p, "reliefSplit", False):
+    if p.relief and p.reliefSplit:  # the relief valves in the split form (D7, the default)
         return np.vectorize(SplitScalarDamper(p).f_damp)
     return lambda v: dr.f_damp(v, p)
 
@@ -87,7 +88,7 @@ def case(request, hd_fmu_path):
     name = request.param
     p = CASES[name]
     ref = Reference(QuarterCarRef(), p, BumpRoad())
-    if getattr(p, "reliefSplit", False):
+    if p.relief and p.reliefSplit:  # the relief valves in the split form (D7, the default)
         ref.sd = SplitScalarDamper(p)
     _, segs = ref.integrate(0.0, T_END, np.zeros(4), dense=True)
     t = np.linspace(0.0, T_END, 30001)

@@ -98,8 +98,11 @@ def test_rig_sdof_matches_reference(damper, params, f_hz):
 BUMP_KEYS = ("x_max", "xd_absmax", "x1_max", "x_min")
 
 
-@pytest.mark.parametrize("params", [conventional(2), modified(2, 1.0)], ids=["conventional", "modified"])
+@pytest.mark.parametrize("params", [conventional(2), modified(2, 1.0), modified(2, 1.0, reliefSplit=False)],
+                         ids=["conventional", "modified", "modified-eq11"])
 def test_rig_bump_peaks_match_reference(damper, params):
+    """The modified damper in the FMU's default split relief form and with eq. (11) as printed
+    (docs/model.md D7); the reference has its own formulas for both."""
     damper.configure(params)
     rig = transient(damper, Bump(), QuarterCar(), t_end=3.0)
     _, _, ref = reference_transient(QuarterCarRef(), params, BumpRoad(), 3.0)

@@ -25,7 +25,7 @@ from quartercar.vehicle_master import simulate
 PAPER = dict(rho=797.18, Cd1=0.7, Cd2=0.7, A_P=2.513e-3, A_R=3.1416e-4, a1=3.1416e-6, a2=3.1416e-6, gamma=1.4,
              V0=1.9e-4, p0=13.7e5, X_i=1.86e-3)
 # one different damper per corner: relief (paper form), relief split form (errata 7), two conventional
-SPECS = [dict(n=2, relief=True, nu=1.0), dict(n=2, relief=True, nu=1.5, reliefSplit=True),
+SPECS = [dict(n=2, relief=True, nu=1.0, reliefSplit=False), dict(n=2, relief=True, nu=1.5, reliefSplit=True),
          dict(n=4, relief=False), dict(n=6, relief=False)]
 
 

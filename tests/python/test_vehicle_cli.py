@@ -53,16 +53,17 @@ def _run(argv, capsys=None):
 
 def test_set_reliefsplit_reaches_the_fmu_and_csv_has_signals(fmu, tmp_path):
     out = tmp_path / "b.csv"
-    assert main(["bump", "--fmu", fmu, "--case", "mod:n=2,nu=1.0", "--set", "reliefSplit=true",
+    # the FMU's default is the split form (docs/model.md D7): --set switches it to eq. (11) as printed
+    assert main(["bump", "--fmu", fmu, "--case", "mod:n=2,nu=1.0", "--set", "reliefSplit=false",
                  "--bump-time", "0.4", "--out", str(out), "--no-progress"]) == 0
     c = _read(out)
     for col in ("xdd", "s_rel", "v_rel", "f", "f_damp", "valve", "F_tyre"):
         assert f"mod_n2_nu1.0:{col}" in c
     s, v, f = c["mod_n2_nu1.0:s_rel"], c["mod_n2_nu1.0:v_rel"], c["mod_n2_nu1.0:f"]
-    # the FMU's force is the split form (reference formulas), not the paper's eq. (11)
+    # the FMU's force is eq. (11) as printed (reference formulas), not the default split form
     split = np.array([R.damper_force(a, b, dict(PAPER, n=2, nu=1.0, relief=True, reliefSplit=True)) for a, b in zip(s, v)])
-    paper = np.array([R.damper_force(a, b, dict(PAPER, n=2, nu=1.0, relief=True)) for a, b in zip(s, v)])
-    assert np.abs(f - split).max() < 1e-6 * np.abs(f).max()
+    paper = np.array([R.damper_force(a, b, dict(PAPER, n=2, nu=1.0, relief=True, reliefSplit=False)) for a, b in zip(s, v)])
+    assert np.abs(f - paper).max() < 1e-6 * np.abs(f).max()
     assert np.abs(paper - split).max() > 1.0  # the two forms differ in this run
     # travel = x - x1; valve open where |v_rel| is above the opening velocity; tyre load = k_t (x_i - x1)
     assert np.allclose(s, c["mod_n2_nu1.0:x"] - c["mod_n2_nu1.0:x1"], atol=1e-12)

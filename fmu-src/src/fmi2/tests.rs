@@ -41,6 +41,33 @@ fn ready() -> (Instance, Collect) {
     ready_kind(Kind::CoSimulation)
 }
 
+/// An initialized instance with eq. (11) as printed (`reliefSplit = false`; the default is the
+/// split form of docs/model.md D7).
+fn ready_eq11_kind(kind: Kind) -> (Instance, Collect) {
+    let (mut i, log) = new(kind);
+    assert_eq!(
+        i.set_boolean(&[Vr::ReliefSplit as u32], &[false]),
+        Status::Ok
+    );
+    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    (i, log)
+}
+
+fn ready_eq11() -> (Instance, Collect) {
+    ready_eq11_kind(Kind::CoSimulation)
+}
+
+/// The split form's damping force with a relief valve open (docs/model.md D7), written out:
+/// A_P·(p12)_o·sgn(v) + A_R·λ·c·v|v| with λ = 4·(A_R/A_P)² for the defaults (n = 2, a1 = a2).
+fn split_open_damping(v: f64) -> f64 {
+    let (ap, ar) = (2.513e-3, 3.1416e-4);
+    let (_, c, limit, _) = paper();
+    let lambda = 4.0 * (ar / ap) * (ar / ap);
+    ap * limit * v.signum() + ar * lambda * c * v * v.abs()
+}
+
 fn get(i: &mut Instance, vr: Vr) -> f64 {
     let mut x = [f64::NAN];
     assert_eq!(i.get_real(&[vr as u32], &mut x), Status::Ok);
@@ -76,18 +103,23 @@ fn rel(a: f64, b: f64) -> f64 {
 }
 #[test]
 fn outputs_are_direct_feedthrough() {
-    let (mut i, _) = ready();
     let (alpha, c, limit, v_open) = paper();
-    // Closed valve: f = f_gas + alpha c v|v|; open: f = f_gas + alpha limit sgn(v).
-    for (s, v) in [(0.01, 0.005), (-0.02, -0.003), (0.01, 0.05), (0.0, -0.2)] {
-        assert_eq!(i.set_real(&[1, 2], &[s, v]), Status::Ok);
-        let damp = if v.abs() < v_open {
-            alpha * c * v * v.abs()
-        } else {
-            alpha * limit * v.signum()
-        };
-        let f = get(&mut i, Vr::F);
-        assert!(rel(f, gas_force(s) + damp) < 1e-12, "{s} {v}: {f}");
+    // Closed valve: f = f_gas + alpha c v|v|; open: f = f_gas + alpha limit sgn(v) (eq. 11 as
+    // printed), f_gas + A_P limit sgn(v) + A_R lambda c v|v| (the split form, the default).
+    for split in [true, false] {
+        let (mut i, _) = if split { ready() } else { ready_eq11() };
+        for (s, v) in [(0.01, 0.005), (-0.02, -0.003), (0.01, 0.05), (0.0, -0.2)] {
+            assert_eq!(i.set_real(&[1, 2], &[s, v]), Status::Ok);
+            let damp = if v.abs() < v_open {
+                alpha * c * v * v.abs()
+            } else if split {
+                split_open_damping(v)
+            } else {
+                alpha * limit * v.signum()
+            };
+            let f = get(&mut i, Vr::F);
+            assert!(rel(f, gas_force(s) + damp) < 1e-12, "{split} {s} {v}: {f}");
+        }
     }
 }
 
@@ -150,8 +182,23 @@ fn state_round_trip_is_bit_identical() {
 
 #[test]
 fn directional_derivatives_vanish_in_v_rel_while_the_valve_limits() {
+    // In the split form (the default) only the foot orifice's term is left:
+    // d(A_R lambda c v|v|)/dv = 2 A_R lambda c |v| with lambda = 4 (A_R/A_P)^2.
     let (mut i, _) = ready();
     let mut out = [f64::NAN; 2];
+    assert_eq!(i.set_real(&[1, 2], &[0.0, 0.5]), Status::Ok);
+    let st =
+        i.get_directional_derivative(&[Vr::F as u32, Vr::FDamp as u32], &[2], &[1.0], &mut out);
+    assert_eq!(st, Status::Ok);
+    let (_, c, _, _) = paper();
+    let (ap, ar) = (2.513e-3, 3.1416e-4);
+    let foot = 2.0 * ar * 4.0 * (ar / ap) * (ar / ap) * c * 0.5;
+    assert!(
+        rel(out[0], foot) < 1e-12 && rel(out[1], foot) < 1e-12,
+        "{out:?}"
+    );
+    // Eq. (11) as printed: the force is flat in v_rel while a valve is open.
+    let (mut i, _) = ready_eq11();
     assert_eq!(i.set_real(&[1, 2], &[0.0, 0.5]), Status::Ok);
     let st =
         i.get_directional_derivative(&[Vr::F as u32, Vr::FDamp as u32], &[2], &[1.0], &mut out);
@@ -216,7 +263,10 @@ fn instances_are_independent() {
 // ---- Model Exchange -------------------------------------------------------------------------
 
 fn me_continuous() -> (Instance, Collect) {
-    let (mut i, log) = ready_kind(Kind::ModelExchange);
+    me_continuous_from(ready_kind(Kind::ModelExchange))
+}
+
+fn me_continuous_from((mut i, log): (Instance, Collect)) -> (Instance, Collect) {
     assert_eq!(
         i.mode(),
         Mode::EventMode,
@@ -235,7 +285,8 @@ fn indicators(i: &mut Instance) -> [f64; 2] {
 
 #[test]
 fn me_valve_changes_only_at_event_updates_and_indicators_cross_at_v_open() {
-    let (mut i, _) = me_continuous();
+    // eq. (11) as printed, whose relief branch is the constant alpha*limit
+    let (mut i, _) = me_continuous_from(ready_eq11_kind(Kind::ModelExchange));
     let (alpha, c, limit, v_open) = paper();
     assert_eq!(i.set_real(&[2], &[0.5 * v_open]), Status::Ok);
     let z = indicators(&mut i);
@@ -503,7 +554,8 @@ fn a_call_in_a_wrong_state_is_refused_through_the_instance() {
 
 #[test]
 fn tunable_relief_settings_change_between_steps_and_in_event_mode_and_are_logged() {
-    let (mut i, log) = ready();
+    // eq. (11) as printed: the whole relief force scales with nu*X_i
+    let (mut i, log) = ready_eq11();
     let (alpha, _, limit, v_open) = paper();
     assert_eq!(
         i.set_debug_logging(true, &[Some("logTunableChanges".into())]),

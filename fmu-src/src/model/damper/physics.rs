@@ -19,8 +19,8 @@ pub struct Params {
     pub p0: f64,
     pub n: i32,
     pub relief: bool,
-    /// docs/model.md D7's physically split form: the relief valves bypass the piston only, so the foot
-    /// orifice keeps p32 = λ·p12 of eq. (3) while p12 is capped (false: the paper's form, eq. 11).
+    /// docs/model.md D7's physically split form (the default): the relief valves bypass the piston only,
+    /// so the foot orifice keeps p32 = λ·p12 of eq. (3) while p12 is capped (false: eq. 11 as printed).
     pub relief_split: bool,
     pub nu: f64,
     pub k: f64,
@@ -30,7 +30,7 @@ pub struct Params {
 
 impl Params {
     /// The paper's values; n = 2, ν = 1 (docs/model.md D8); k = k_s, m = m_s (docs/model.md D6); relief on, in
-    /// the paper's form (docs/model.md D7).
+    /// the split form: the relief valves bypass the piston only (docs/model.md D7).
     pub const DEFAULT: Params = Params {
         rho: 797.18,
         cd1: 0.7,
@@ -44,7 +44,7 @@ impl Params {
         p0: 13.7e5,
         n: 2,
         relief: true,
-        relief_split: false,
+        relief_split: true,
         nu: 1.0,
         k: 16000.0,
         m: 240.0,
@@ -387,7 +387,11 @@ mod tests {
 
     #[test]
     fn relief_regime_caps_the_force_eq_11_and_beta_falls_as_one_over_v_eq_14() {
-        let p = Params::default();
+        // eq. (11) as printed (docs/model.md D7; the default is the split form)
+        let p = Params {
+            relief_split: false,
+            ..Params::default()
+        };
         let d = Derived::new(&p);
         let (_, alpha, limit, _) = paper();
         for v in [-1.0f64, -0.2, 0.2, 1.0] {
@@ -504,7 +508,14 @@ mod tests {
         }
         // Below the threshold both forms are the conventional damper.
         let closed = damping(&p, &d, 0.005);
-        let paper_form = damping(&Params::default(), &d, 0.005);
+        let paper_form = damping(
+            &Params {
+                relief_split: false,
+                ..p
+            },
+            &d,
+            0.005,
+        );
         assert_eq!(closed.f_damp, paper_form.f_damp);
         // Energy over a ramp through the open band, against the closed-form integral.
         let (v0, a, h) = (0.2, -4.0, 0.1); // from 0.2 down to -0.2 m/s
@@ -619,8 +630,11 @@ mod tests {
         let e = dissipated_energy(&p, &d, 0.0, a, 0.0, h);
         let exact = d.alpha * d.c_p12 * a.powi(3) * h.powi(4) / 4.0;
         assert!(rel(e, exact) < 1e-12, "{e} vs {exact}");
-        // Modified, ramp from −1 to +1 m/s: closed below v_open, capped above.
-        let p = Params::default();
+        // Modified, eq. (11) as printed, ramp from −1 to +1 m/s: closed below v_open, capped above.
+        let p = Params {
+            relief_split: false,
+            ..Params::default()
+        };
         let d = Derived::new(&p);
         let (v0, a, h) = (-1.0, 20.0, 0.1);
         let e = dissipated_energy(&p, &d, v0, a, 0.0, h);
