@@ -132,86 +132,101 @@ def test_a_wrong_vehicle_force_in_the_rig_is_caught(damper, monkeypatch, case):
 
 
 # --------------------------------------------------------------------------- the paper's claims
-# The claims are computed exactly as `python -m quartercar figures` computes docs/claims.md: the
-# CLI's default frequency grid (61 log-spaced points 0.5-20 Hz plus the refined wheel-hop band),
-# the same cases, the same bump; so the docs can be checked against it (test_docs_claims_md...).
+# The claims are computed exactly as `python -m quartercar claims --out docs/claims.md` computes
+# them (quartercar.claims.compute): the CLI's default frequency grid (61 log-spaced points 0.5-20 Hz
+# plus the refined wheel-hop band), the same cases, the same bump, one column per relief form
+# (claims.FORMS); so the docs can be checked against it (test_docs_claims_md...).
 CLI_FREQS = cli._freqs(argparse.Namespace(freqs=None, fmin=0.5, fmax=20.0, nfreq=61, refine="10.9:11.4:0.05"))
 
-#: claim key -> None if our model reproduces it (asserted), else why not (a strict xfail that only
-#: an AssertionError of that one claim satisfies). The order is that of docs/claims.md.
-CLAIMS = {
-    "conventional_two_peaks_velocity": None,
-    "conventional_two_peaks_displacement": None,
-    "second_peak_is_unsprung_resonance":
-        "the n=2 orifice damping nearly locks the suspension: the second peak is at "
-        "sqrt(k_t/(m_s+m_u))/2π ≈ 3.8 Hz, not at the unsprung resonance (11 Hz)",
-    "modified_equals_conventional_at_low_frequency": None,
-    "modified_lowers_second_peak":
-        "the modified damper's wheel-hop resonance (~11.2 Hz) is almost undamped (relief limit "
-        "ν·k_s·X_i ≈ 30 N): there the response grows far above the conventional second peak",
-    "modified_better_at_high_frequency":
-        "near 11 Hz the modified damper's own, almost undamped wheel-hop peak exceeds the "
-        "conventional transmissibility",
-    "n4_lowers_second_peak": None,
-    "n4_raises_first_peak": None,
-    "modified_controls_both_peaks":
-        "the modified damper's first displacement peak is slightly above that of conventional n=4, "
-        "its second (wheel-hop) peak far above that of conventional n=2",
-    "low_nu_large_resonant_peak": None,
-    "lower_nu_better_at_high_frequency": None,
-    "velocity_vs_displacement": None,
-    "bump_modified_lowers_sprung_displacement": None,
-    "bump_modified_lowers_sprung_velocity": None,
-    "bump_sprung_less_oscillatory":
-        "with the relief force limit ν·k_s·X_i ≈ 30 N the modified suspension oscillates longer after the bump",
-    "bump_unsprung_slightly_larger": "the modified unsprung peak is much (~60 %) larger, not slightly",
-    "bump_unsprung_fewer_oscillations": "the wheel-hop mode is almost undamped with the 30 N relief limit",
-    "bump_n6_conventional_better_than_n2": None,
-    "bump_n6_modified_better_than_conventional":
-        "the modified damper's sprung response has more oscillations than conventional n=6 (23 vs 5)",
+#: The claim keys in the order of docs/claims.md.
+CLAIM_KEYS = (
+    "conventional_two_peaks_velocity", "conventional_two_peaks_displacement",
+    "second_peak_is_unsprung_resonance", "modified_equals_conventional_at_low_frequency",
+    "modified_lowers_second_peak", "modified_better_at_high_frequency", "n4_lowers_second_peak",
+    "n4_raises_first_peak", "modified_controls_both_peaks", "low_nu_large_resonant_peak",
+    "lower_nu_better_at_high_frequency", "velocity_vs_displacement",
+    "bump_modified_lowers_sprung_displacement", "bump_modified_lowers_sprung_velocity",
+    "bump_sprung_less_oscillatory", "bump_unsprung_slightly_larger", "bump_unsprung_fewer_oscillations",
+    "bump_n6_conventional_better_than_n2", "bump_n6_modified_better_than_conventional",
+)
+_LOCKED = ("the n=2 orifice damping nearly locks the suspension: the conventional second peak is at "
+           "3.80 Hz = sqrt(k_t/(m_s+m_u))/2π, not at the unsprung resonance sqrt((k_s+k_t)/m_u)/2π = 11.1 Hz")
+#: Per tested relief form (claims.FORMS id): claim key -> why our model does not reproduce it, with
+#: the measured numbers (a strict xfail that only an AssertionError of that one claim satisfies);
+#: every other claim is asserted. "split" is the FMU's default, "eq11" eq. (11) as printed. The
+#: k = k_t columns are checked as part of docs/claims.md only.
+FAILS = {
+    "split": {
+        "second_peak_is_unsprung_resonance": _LOCKED,
+        "modified_better_at_high_frequency":
+            "modified lower at 25 of 38 frequencies >= 4 Hz; not at 10.81-11.50 Hz, around the modified "
+            "damper's wheel-hop resonance, where the nearly locked conventional n=2 suspension transmits little",
+        "bump_unsprung_slightly_larger":
+            "the modified unsprung peak is 5 % smaller (0.1496 m vs 0.1568 m), not slightly larger",
+        "bump_n6_modified_better_than_conventional":
+            "the modified n=6 sprung peak is lower (0.0950 m vs 0.1397 m) but it has 6 extrema vs 5",
+    },
+    "eq11": {
+        "second_peak_is_unsprung_resonance": _LOCKED,
+        "modified_lowers_second_peak":
+            "the relief limit ν·k_s·X_i = 29.8 N leaves the wheel-hop resonance almost undamped: "
+            "modified 5.07 at 11.20 Hz (not steady after 60 s) vs conventional 2.73 at 3.80 Hz",
+        "modified_better_at_high_frequency":
+            "modified lower at 25 of 38 frequencies >= 4 Hz; not at 10.81-11.50 Hz (its own, almost undamped "
+            "wheel-hop peak)",
+        "modified_controls_both_peaks":
+            "first displacement peak modified 2.24 vs n=4 2.15; second (wheel-hop) peak modified 25.3 vs n=2 2.73",
+        "bump_sprung_less_oscillatory":
+            "with the 29.8 N relief force limit the modified sprung response has 23 extrema vs 14",
+        "bump_unsprung_slightly_larger": "the modified unsprung peak is 63 % larger (0.2554 m vs 0.1568 m)",
+        "bump_unsprung_fewer_oscillations":
+            "the wheel-hop mode is almost undamped with the 29.8 N relief limit: 65 extrema vs 14",
+        "bump_n6_modified_better_than_conventional":
+            "the modified sprung response has 23 extrema vs 5 of conventional n=6 (peak 0.0666 m vs 0.1397 m)",
+    },
 }
 
 
 @pytest.fixture(scope="module")
 def claims_data(fmu):
-    """(sweep rows, claim list) of the CLI's computation. Any failure here is re-raised as a
-    RuntimeError, so that it can never pass for the AssertionError an xfail expects."""
+    """(sweep rows, bumps, {form id: claim list}) of the CLI's computation. Any failure here is
+    re-raised as a RuntimeError, so that it can never pass for the AssertionError an xfail expects."""
     try:
-        rows = sweep(quartercar_cases(), CLI_FREQS, fmu, n_workers=2, progress=False, report=False)
-        bumps = {}
-        for c in bump_cases():
-            d = FmuDamper(fmu, c.damper, instance_name="bump")
-            r = transient(d, Bump(), QuarterCar(), t_end=3.0)
-            d.close()
-            bumps[c.name] = (r.t, r.y[:, 0], r.y[:, 1], r.y[:, 2])
-        return rows, bumps, C.evaluate(by_case(rows), bumps)
+        return C.compute(fmu, CLI_FREQS, n_workers=2, progress=False, report=False)
     except Exception as e:  # noqa: BLE001 - deliberately re-typed, see the docstring
         raise RuntimeError(f"computing the claims failed: {type(e).__name__}: {e}") from e
 
 
 @pytest.fixture(scope="module")
 def claims(claims_data):
-    return {c["key"]: c for c in claims_data[2]}
+    return {form: {c["key"]: c for c in cl} for form, cl in claims_data[2].items()}
 
 
 def test_every_claim_has_exactly_one_test(claims_data):
-    assert [c["key"] for c in claims_data[2]] == list(CLAIMS)
+    assert [f for f, _, _ in C.FORMS][:2] == list(FAILS) == ["split", "eq11"]
+    for form, cl in claims_data[2].items():
+        assert [c["key"] for c in cl] == list(CLAIM_KEYS), form
+    for form, fails in FAILS.items():
+        assert set(fails) <= set(CLAIM_KEYS), form
 
 
-@pytest.mark.parametrize("key", [
-    pytest.param(k, marks=[] if why is None else pytest.mark.xfail(strict=True, raises=AssertionError, reason=why),
-                 id=f"{i:02d}-{k}")
-    for i, (k, why) in enumerate(CLAIMS.items(), 1)])
-def test_claim(claims, key):
-    c = claims[key]
-    assert c["holds"], f"{c['claim']} ({c['paper']}): {c['measured']}"
+@pytest.mark.parametrize("form,key", [
+    pytest.param(form, k, marks=[] if k not in fails else
+                 pytest.mark.xfail(strict=True, raises=AssertionError, reason=fails[k]),
+                 id=f"{form}-{i:02d}-{k}")
+    for form, fails in FAILS.items() for i, k in enumerate(CLAIM_KEYS, 1)])
+def test_claim(claims, form, key):
+    c = claims[form][key]
+    assert c["holds"], f"{c['claim']} ({c['paper']}, {form}): {c['measured']}"
 
 
 def test_paper_sweeps_have_no_failed_points(claims_data):
     """Every point of the paper's sweeps is computed; the not-steady ones are all relief-limited
     (valve open most of the time: the damping force is capped at ν·k·X_i), and say so."""
     rows = claims_data[0]
-    assert len(rows) == len(quartercar_cases()) * len(CLI_FREQS)
+    shared = [c for c in quartercar_cases() if c.name in C.SHARED_CASES]  # conventional: one column for all
+    n_cases = len(shared) + (len(quartercar_cases()) - len(shared)) * len(C.FORMS)
+    assert len(rows) == n_cases * len(CLI_FREQS)
     assert failed_points(rows) == [], "\n".join(problem_report(rows))
     uns = unsteady_points(rows)
     for r in uns:
@@ -230,35 +245,30 @@ def test_claims_refuse_failed_points(claims_data):
     broken[i].update(status="failed: planted", steady=False, **{k: float("nan") for k in C.CLAIM_KEYS})
     assert "FAILED qc_conv_n4" in "\n".join(problem_report(broken))
     with pytest.raises(C.FailedPoints, match="qc_conv_n4 at .* Hz: failed: planted"):
-        C.evaluate(by_case(broken), bumps)
+        C.evaluate(C.form_view(by_case(broken), "split"), C.form_view(bumps, "split"))
 
 
 def _table(lines):
-    return [ln for ln in lines if re.match(r"\| \d+ \|", ln)]
+    return [ln for ln in lines if re.match(r"\| (\d+)? \|", ln)]
 
 
 def test_docs_claims_md_matches_the_cli(claims_data):
-    """docs/claims.md (header and table) and the README's claims table are what the CLI writes."""
-    want = C.markdown(claims_data[2], C.header(CLI_FREQS, {})).splitlines()
+    """docs/claims.md (header, the side-by-side table and every column's numbers) and the README's
+    claims table and counts are what `python -m quartercar claims` writes."""
+    results = claims_data[2]
+    want = C.side_by_side(results, C.side_by_side_header(CLI_FREQS, {})).splitlines()
     docs = (pathlib.Path(ROOT) / "docs" / "claims.md").read_text().splitlines()
-    assert docs[:len(want)] == want, "docs/claims.md differs from `python -m quartercar figures`; regenerate it"
+    assert docs[:len(want)] == want, "docs/claims.md differs from `python -m quartercar claims`; regenerate it"
+    assert docs[len(want):len(want) + 2] == ["", C.NOTES_MARK], "the hand-written notes follow the generated part"
     readme = (pathlib.Path(ROOT) / "README.md").read_text()
     section = readme.split("### The paper's claims against our model", 1)[1].split("\n## ", 1)[0]
-    assert _table(section.splitlines()) == _table(want), "README's claims table differs from docs/claims.md"
-    n = sum(c["holds"] for c in claims_data[2])
-    assert f"{n} of {len(_table(want))} claims hold with the default reading" in " ".join(section.split())
-
-
-def test_docs_k_t_sensitivity_is_the_cli_output():
-    """README's k = k_t count is the count of the committed CLI output docs/claims_k_t.md
-    (`python -m quartercar figures --set k=160000 ...`, see README)."""
-    kt = (pathlib.Path(ROOT) / "docs" / "claims_k_t.md").read_text().splitlines()
-    assert "damper overrides: {'k': 160000.0}" in kt[2]
-    rows = _table(kt)
-    assert len(rows) == len(CLAIMS)
-    m = sum(r.rstrip().endswith("| yes |") for r in rows)
-    readme = " ".join((pathlib.Path(ROOT) / "README.md").read_text().split())
-    assert f"{m} with k = k_t" in readme
+    summary = _table(want[:want.index(next(ln for ln in want if ln.startswith("## ")))])
+    assert len(summary) == len(CLAIM_KEYS) + 1
+    assert _table(section.splitlines()) == summary, "README's claims table differs from docs/claims.md"
+    n = C.counts(results)
+    prose = " ".join(section.split())
+    for form, title, _ in C.FORMS:
+        assert f"{title}: {n[form]} of {len(CLAIM_KEYS)}" in prose, (form, n[form])
 
 
 # --------------------------------------------------------------------------- Dask, CLI
