@@ -209,7 +209,7 @@ def force_velocity_figure(data, out_dir, v_max=0.05, dpi=130):
     a1.set_title("force-velocity characteristic (FMU)", fontsize=10)
     a2.set_xlabel("v_rel [m/s] (extension)")
     a2.set_ylabel("f_damp [N]")
-    a2.set_title("log-log: v|v| law and relief limit ν·k·X_i", fontsize=10)
+    a2.set_title("log-log: v|v| law; relief caps the piston part (default split form)", fontsize=10)
     for a in (a1, a2):
         a.grid(True, which="both", alpha=0.3)
         a.legend(fontsize=8)

@@ -122,7 +122,7 @@ def run_point(case: VehicleCase, road_spec: dict, speed: float, t_end: float, fm
     k = kpi.compute(r)
     p0 = case.corner_params(r.car)[0]
     row = {"case": case.name, "label": case.title, "model": r.car.name, "n": p0.n, "relief": p0.relief,
-           "reliefSplit": bool(p0.get("reliefSplit", False)), "nu": p0.nu, "speed": float(speed),
+           "reliefSplit": bool(p0.get("reliefSplit", True)), "nu": p0.nu, "speed": float(speed),
            "road": road_label(road_spec)}
     row.update(k)
     row.update({"n_steps": r.n_steps, "n_rejected": r.n_rejected, "wall_s": r.wall_s})
@@ -210,7 +210,7 @@ def speed_cases(base=(), vehicle=()):
     b, v = tuple(base), tuple(vehicle)
     return [VehicleCase("conv_n2", b + (("n", 2), ("relief", False)), vehicle=v, label="conventional n=2"),
             VehicleCase("conv_n6", b + (("n", 6), ("relief", False)), vehicle=v, label="conventional n=6"),
-            VehicleCase("mod_n2_nu1.0", b + (("n", 2), ("relief", True), ("nu", 1.0)), vehicle=v,
-                        label="modified n=2, ν=1"),
+            VehicleCase("mod_n2_nu1.0", b + (("n", 2), ("relief", True), ("nu", 1.0), ("reliefSplit", False)),
+                        vehicle=v, label="modified n=2, ν=1"),
             VehicleCase("mod_n2_nu1.0_split", b + (("n", 2), ("relief", True), ("nu", 1.0), ("reliefSplit", True)),
                         vehicle=v, label="modified n=2, ν=1, split relief")]

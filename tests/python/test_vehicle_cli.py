@@ -225,7 +225,9 @@ def test_installed_rig_finds_fmu_or_says_how(fmu, tmp_path):
 # --------------------------------------------------------------------------- new subcommands
 def test_fullcar_subcommand(fmu, tmp_path):
     out, kp = tmp_path / "fc.csv", tmp_path / "k.csv"
-    assert main(["fullcar", "--fmu", fmu, "--case", "mod:n=2,nu=1.0", "--set", "front.nu=1.5", "--set", "m_s=1500",
+    # eq. (11) as printed (not the default split form), whose relief force is exactly nu k X_i
+    assert main(["fullcar", "--fmu", fmu, "--case", "mod:n=2,nu=1.0", "--set", "reliefSplit=false",
+                 "--set", "front.nu=1.5", "--set", "m_s=1500",
                  "--time", "1.5", "--speed", "15", "--out", str(out), "--kpi-out", str(kp), "--no-progress"]) == 0
     c = _read(out)
     for corner in ("FL", "FR", "RL", "RR"):

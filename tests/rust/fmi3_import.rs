@@ -26,8 +26,8 @@ fn set_params<I: GetSet>(inst: &mut I, p: &Params) {
         .expect("fmi3SetFloat64 of the parameters failed");
     inst.set_int32(&[vr::N], &[p.n])
         .expect("fmi3SetInt32 n failed");
-    inst.set_boolean(&[vr::RELIEF], &[p.relief])
-        .expect("fmi3SetBoolean relief failed");
+    inst.set_boolean(&[vr::RELIEF, vr::RELIEF_SPLIT], &[p.relief, p.relief_split])
+        .expect("fmi3SetBoolean relief, reliefSplit failed");
 }
 
 fn outputs<I: GetSet>(inst: &mut I) -> Outputs {

@@ -35,8 +35,12 @@ fn instantiate(import: &Fmi2Import, name: &str, p: &Params) -> InstanceCS {
     let (vrs, vals): (Vec<u32>, Vec<f64>) = p.reals().into_iter().unzip();
     Common::set_real(&mut inst, &vrs, &vals).expect("fmi2SetReal of the parameters failed");
     Common::set_integer(&mut inst, &[vr::N], &[p.n]).expect("fmi2SetInteger n failed");
-    Common::set_boolean(&mut inst, &[vr::RELIEF], &[i32::from(p.relief)])
-        .expect("fmi2SetBoolean relief failed");
+    Common::set_boolean(
+        &mut inst,
+        &[vr::RELIEF, vr::RELIEF_SPLIT],
+        &[i32::from(p.relief), i32::from(p.relief_split)],
+    )
+    .expect("fmi2SetBoolean relief, reliefSplit failed");
     Common::setup_experiment(&mut inst, None, 0.0, None).expect("fmi2SetupExperiment failed");
     Common::enter_initialization_mode(&mut inst).expect("fmi2EnterInitializationMode failed");
     Common::exit_initialization_mode(&mut inst).expect("fmi2ExitInitializationMode failed");
@@ -254,6 +258,7 @@ fn non_default_parameters_are_honoured() {
         p0: 12.0e5,
         n: 4,
         relief: true,
+        relief_split: false, // eq. (11) as printed
         nu: 1.3,
         k: 20000.0,
         m: 300.0,
@@ -525,22 +530,20 @@ fn directional_derivatives_match_paper() {
         sim.set_inputs(*s, *v);
         let open = p.p12_raw(*v).abs() >= p.p12_limit();
         let dp12_dv = if open { 0.0 } else { 2.0 * c * v.abs() };
+        // split form (the default, docs/model.md D7), valve open: d(A_R·λ·c·v|v|)/dv is left
+        let dfdamp_dv = if open && p.relief_split {
+            2.0 * p.a_r * p.lambda() * c * v.abs()
+        } else {
+            p.alpha() * dp12_dv
+        };
         // f_gas = p0·A_R·(1 − (V0/V)^γ), V = V0 + A_R·z
         let vol = p.v0 + p.a_r * s;
         let dfgas_ds =
             p.p0 * p.a_r * p.gamma * p.v0.powf(p.gamma) * vol.powf(-p.gamma - 1.0) * p.a_r;
         // the fmi crate wants as many knowns as unknowns: query the outputs two at a time
         for (unknowns, ds, dv) in [
-            (
-                [vr::F, vr::F_GAS],
-                [dfgas_ds, dfgas_ds],
-                [p.alpha() * dp12_dv, 0.0],
-            ),
-            (
-                [vr::F_DAMP, vr::P12],
-                [0.0, 0.0],
-                [p.alpha() * dp12_dv, dp12_dv],
-            ),
+            ([vr::F, vr::F_GAS], [dfgas_ds, dfgas_ds], [dfdamp_dv, 0.0]),
+            ([vr::F_DAMP, vr::P12], [0.0, 0.0], [dfdamp_dv, dp12_dv]),
         ] {
             for (seed, want) in [([1.0, 0.0], ds), ([0.0, 1.0], dv)] {
                 let mut got = [0.0; 2];

@@ -19,8 +19,12 @@ fn instantiate(import: &Fmi2Import, p: &Params, s0: f64, v0: f64) -> InstanceME 
     let (vrs, vals): (Vec<u32>, Vec<f64>) = p.reals().into_iter().unzip();
     Common::set_real(&mut inst, &vrs, &vals).expect("fmi2SetReal of the parameters failed");
     Common::set_integer(&mut inst, &[vr::N], &[p.n]).expect("fmi2SetInteger n failed");
-    Common::set_boolean(&mut inst, &[vr::RELIEF], &[i32::from(p.relief)])
-        .expect("fmi2SetBoolean relief failed");
+    Common::set_boolean(
+        &mut inst,
+        &[vr::RELIEF, vr::RELIEF_SPLIT],
+        &[i32::from(p.relief), i32::from(p.relief_split)],
+    )
+    .expect("fmi2SetBoolean relief, reliefSplit failed");
     Common::setup_experiment(&mut inst, None, 0.0, None).expect("fmi2SetupExperiment failed");
     Common::enter_initialization_mode(&mut inst).expect("fmi2EnterInitializationMode failed");
     // The inputs at the start time, so that initialization sets the valve consistently.

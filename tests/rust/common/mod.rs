@@ -36,6 +36,7 @@ pub mod vr {
     pub const P0: u32 = 109;
     pub const N: u32 = 110;
     pub const RELIEF: u32 = 111;
+    pub const RELIEF_SPLIT: u32 = 116;
     pub const NU: u32 = 112;
     pub const K: u32 = 113;
     pub const M: u32 = 114;
@@ -152,6 +153,8 @@ pub struct Params {
     pub p0: f64,
     pub n: i32,
     pub relief: bool,
+    /// docs/model.md D7: true (the default) = the relief valves bypass the piston only; false = eq. (11) as printed.
+    pub relief_split: bool,
     pub nu: f64,
     pub k: f64,
     pub m: f64,
@@ -173,6 +176,7 @@ impl Default for Params {
             p0: 13.7e5,
             n: 2,
             relief: true,
+            relief_split: true,
             nu: 1.0,
             k: 16000.0,
             m: 240.0,
@@ -236,8 +240,15 @@ impl Params {
         } else {
             (raw, 0)
         };
-        let p32 = self.lambda() * p12;
-        let f_damp = self.alpha() * p12;
+        // The split form (D7): with a valve open the foot orifice keeps p32 of eq. (4) with the
+        // unlimited flow; eq. (11) as printed caps it with p12. Either way f_damp is eq. (2)'s
+        // damping part A_P·p12 + A_R·p32 (= alpha·p12 unless split and open).
+        let p32 = if valve != 0 && self.relief_split {
+            self.lambda() * raw
+        } else {
+            self.lambda() * p12
+        };
+        let f_damp = self.a_p * p12 + self.a_r * p32;
         let vol = self.v0 + self.a_r * s;
         assert!(vol > 0.0, "test input outside the domain of eq. (5)");
         let p30 =
