@@ -1,7 +1,7 @@
 """Benchmark of the Model Exchange coupling (quartercar.me_coupling) beside the CS coupling. Not a test.
 
 For the bump of eqs. (18)-(19) (3 s simulated, from rest) and the conventional (n=2), the modified
-(n=2, ν=1) and the modified split-relief (reliefSplit=true) damper:
+(n=2, ν=1) damper with eq. (11) as printed and in the split relief form (reliefSplit=true, the default):
 
 * ME: the vehicle and the FMU's `energy` state in one solve_ivp with the FMU's event indicators as
   terminal events (``transient_me``), for each ``--methods`` entry (LSODA is the default of
@@ -15,8 +15,7 @@ process CPU time of that run (the machine is shared: wall > CPU when others load
 right-hand-side evaluations (f + der(energy)), Jacobians (2 fmi2GetDirectionalDerivative calls each),
 fmi2GetEventIndicators calls, valve events, and the largest relative error of the peaks
 (x_max, x_min, max|x'|, x1_max, x1_min) against the reference (``quartercar.reference``: scipy
-LSODA rtol 1e-10, own damper formulas; the conventional and modified dampers only - the reference
-has no split form). Every result also as ``BENCH <name> <measured> <goal> <met>``.
+LSODA rtol 1e-10, own damper formulas for both relief forms). Every result also as ``BENCH <name> <measured> <goal> <met>``.
 
     PYTHONPATH=rig .venv/bin/python benchmarks/bench_me_coupling.py [--fmu PATH] [--repeat 2]
         [--methods LSODA,Radau,BDF,Radau-fd] [--rtol 1e-8] [--cases conv,mod,split]
