@@ -40,7 +40,10 @@ from quartercar.transmissibility import hermite  # noqa: E402
 KEYS = ("x_max", "xd_absmax", "x1_max")
 T_END = 3.0
 H0, PER_OCTAVE, K_MAX = 1e-5, 8, 96  # grid 1e-5 s ... 4e-2 s
-CASES = {"conv": ("conventional n=2", conventional(2)), "mod": ("modified n=2 nu=1", modified(2, 1.0))}
+# the modified damper with eq. (11) as printed, as measured for README and docs/coupling.md (the
+# FMU's default is now the split form: `reliefSplit=True` for that one)
+CASES = {"conv": ("conventional n=2", conventional(2)),
+         "mod": ("modified n=2 nu=1 eq.11", modified(2, 1.0, reliefSplit=False))}
 LABEL = {"ros34pw2": "linearly implicit ROS34PW2 (order 3)", "ros2": "linearly implicit ROS2 (order 2)",
          "zoh": "explicit ZOH (force held, vehicle RK4)", "rk4": "explicit RK4, FMU at every stage"}
 

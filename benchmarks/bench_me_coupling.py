@@ -60,10 +60,8 @@ def main(argv=None):
     rows = []
     for cid in a.cases.split(","):
         p = CASES[cid]
-        ref = None
-        if not getattr(p, "reliefSplit", False):
-            t, Y, _ = reference_transient(QuarterCarRef(), p, BumpRoad(), T_END)
-            ref = peaks_of(t, Y.T)
+        t, Y, _ = reference_transient(QuarterCarRef(), p, BumpRoad(), T_END)  # both relief forms (D7)
+        ref = peaks_of(t, Y.T)
         me = MeDamper(a.fmu, p, instance_name="bench_me")
         for m in a.methods.split(","):
             method, jac = (m[:-3], False) if m.endswith("-fd") else (m, True)

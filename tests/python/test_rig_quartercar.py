@@ -249,7 +249,7 @@ def test_claims_refuse_failed_points(claims_data):
 
 
 def _table(lines):
-    return [ln for ln in lines if re.match(r"\| (\d+)? \|", ln)]
+    return [ln for ln in lines if re.match(r"\| (\d+ )?\|", ln)]
 
 
 def test_docs_claims_md_matches_the_cli(claims_data):
@@ -269,6 +269,23 @@ def test_docs_claims_md_matches_the_cli(claims_data):
     prose = " ".join(section.split())
     for form, title, _ in C.FORMS:
         assert f"{title}: {n[form]} of {len(CLAIM_KEYS)}" in prose, (form, n[form])
+
+
+@pytest.mark.parametrize("setting", ["reliefSplit=false", "k=160000", "relief=true"])
+def test_claims_command_refuses_what_its_columns_set(fmu, setting):
+    with pytest.raises(SystemExit, match=setting.split("=")[0] + "=.*the claims command sets"):
+        cli.main(["claims", "--fmu", fmu, "--set", setting, "--out", os.devnull, "--no-progress"])
+
+
+def test_claims_command_refuses_rows_of_another_sweep(fmu, tmp_path):
+    """--rows re-evaluates an earlier run's sweep rows; rows of other cases or frequencies are refused."""
+    from quartercar.sweep import write_csv
+    rows = sweep([c for c in quartercar_cases() if c.name == "qc_conv_n2"], [1.0, 4.0], fmu, n_workers=1,
+                 progress=False, report=False)
+    write_csv(rows, str(tmp_path / "rows.csv"))
+    with pytest.raises(SystemExit, match="do not match the claims' cases and frequencies"):
+        cli.main(["claims", "--fmu", fmu, "--rows", str(tmp_path / "rows.csv"), "--freqs", "1.0,4.0",
+                  "--refine", "", "--out", str(tmp_path / "c.md"), "--no-progress"])
 
 
 # --------------------------------------------------------------------------- Dask, CLI
@@ -316,4 +333,7 @@ def test_cli_writes_figures_and_csv(fmu, tmp_path):
         v = float(r["v_rel"])
         for lab, p in (("conventional n=2", conventional(2)), ("modified n=2, ν=1.0", modified(2, 1.0))):
             want = float(dr.f_damp(v, p))
-            assert abs(float(r[lab]) - want) <= 1e-9 * abs(want) + 1e-12, (lab, v, r[lab], want)
+            # the CSV holds v_rel to 10 significant digits as well: its rounding (<= 5e-10 |v|)
+            # moves the force by up to |df/dv|·5e-10|v| (2·5e-10|f| on the v|v| branches)
+            tol = 1e-9 * abs(want) + 5e-10 * abs(v * float(dr.dfdzd(v, p))) + 1e-12
+            assert abs(float(r[lab]) - want) <= tol, (lab, v, r[lab], want)
