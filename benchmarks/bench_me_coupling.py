@@ -1,7 +1,7 @@
 """Benchmark of the Model Exchange coupling (quartercar.me_coupling) beside the CS coupling. Not a test.
 
 For the bump of eqs. (18)-(19) (3 s simulated, from rest) and the conventional (n=2), the modified
-(n=2, ν=1) and the modified split-relief (reliefSplit=true) damper:
+(n=2, ν=1) damper with eq. (11) as printed and in the split relief form (reliefSplit=true, the default):
 
 * ME: the vehicle and the FMU's `energy` state in one solve_ivp with the FMU's event indicators as
   terminal events (``transient_me``), for each ``--methods`` entry (LSODA is the default of
@@ -15,8 +15,7 @@ process CPU time of that run (the machine is shared: wall > CPU when others load
 right-hand-side evaluations (f + der(energy)), Jacobians (2 fmi2GetDirectionalDerivative calls each),
 fmi2GetEventIndicators calls, valve events, and the largest relative error of the peaks
 (x_max, x_min, max|x'|, x1_max, x1_min) against the reference (``quartercar.reference``: scipy
-LSODA rtol 1e-10, own damper formulas; the conventional and modified dampers only - the reference
-has no split form). Every result also as ``BENCH <name> <measured> <goal> <met>``.
+LSODA rtol 1e-10, own damper formulas for both relief forms). Every result also as ``BENCH <name> <measured> <goal> <met>``.
 
     PYTHONPATH=rig .venv/bin/python benchmarks/bench_me_coupling.py [--fmu PATH] [--repeat 2]
         [--methods LSODA,Radau,BDF,Radau-fd] [--rtol 1e-8] [--cases conv,mod,split]
@@ -30,7 +29,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
 
 from quartercar.bump import peaks_of, transient  # noqa: E402
 from quartercar.fmu_master import FmuDamper, default_fmu_path  # noqa: E402
-from quartercar.me_coupling import MeDamper, SplitDamperParams, transient_me  # noqa: E402
+from quartercar.me_coupling import MeDamper, transient_me  # noqa: E402
 from quartercar.model import Bump, QuarterCar  # noqa: E402
 from quartercar.reference import BumpRoad, QuarterCarRef, reference_transient  # noqa: E402
 from quartercar.sweep import conventional, modified  # noqa: E402
@@ -38,8 +37,8 @@ from quartercar.sweep import conventional, modified  # noqa: E402
 T_END = 3.0
 TOL = 0.005
 KEYS = ("x_max", "x_min", "xd_absmax", "x1_max", "x1_min")
-CASES = {"conv": conventional(2), "mod": modified(2, 1.0),
-         "split": SplitDamperParams(**modified(2, 1.0).as_dict(), reliefSplit=True)}
+CASES = {"conv": conventional(2), "mod": modified(2, 1.0, reliefSplit=False),
+         "split": modified(2, 1.0, reliefSplit=True)}
 
 
 def bench(name, measured, goal="-", met="-"):
@@ -61,10 +60,8 @@ def main(argv=None):
     rows = []
     for cid in a.cases.split(","):
         p = CASES[cid]
-        ref = None
-        if not getattr(p, "reliefSplit", False):
-            t, Y, _ = reference_transient(QuarterCarRef(), p, BumpRoad(), T_END)
-            ref = peaks_of(t, Y.T)
+        t, Y, _ = reference_transient(QuarterCarRef(), p, BumpRoad(), T_END)  # both relief forms (D7)
+        ref = peaks_of(t, Y.T)
         me = MeDamper(a.fmu, p, instance_name="bench_me")
         for m in a.methods.split(","):
             method, jac = (m[:-3], False) if m.endswith("-fd") else (m, True)
