@@ -30,7 +30,7 @@ import fmu_ctypes_me as fme
 
 PAPER = dict(rho=797.18, Cd1=0.7, Cd2=0.7, A_P=2.513e-3, A_R=3.1416e-4, a1=3.1416e-6,
              a2=3.1416e-6, gamma=1.4, V0=1.9e-4, p0=13.7e5, n=2, relief=True, nu=1.0,
-             k=16000.0, m=240.0, X_i=1.86e-3, reliefSplit=False, reliefSetting=1,
+             k=16000.0, m=240.0, X_i=1.86e-3, reliefSplit=True, reliefSetting=1,
              p_relief_rebound=11750.6, p_relief_compression=11750.6, F_relief_rebound=29.76,
              F_relief_compression=29.76, a1_scale_rebound=1.0, a1_scale_compression=1.0,
              a2_scale_rebound=1.0, a2_scale_compression=1.0)
@@ -428,7 +428,7 @@ def test_the_new_parameters_are_part_of_the_fmu_state(hd_model_description, unzi
     b.fmu.setFMUstate(b.fmu.deSerializeFMUstate(blob))
     assert b.fmu.getInteger([VR["reliefSetting"]]) == [2]
     assert [x.hex() for x in b.get(*names)] == [x.hex() for x in before]
-    p = params(2, False)
+    p = params(2, True)  # the FMU default: the split form (D7)
     assert before[names.index("f_damp")] == pytest.approx(float(reference(p, 0.0, 0.2)["f_damp"]), rel=1e-12)
     a.free()
     b.free()
