@@ -93,3 +93,101 @@ OUT.mkdir(parents=True, exist_ok=True)
 for name, data in seeds.items():
     (OUT / name).write_bytes(bytes(data))
     print(f"{OUT / name}: {len(data)} bytes")
+
+# ---- call_sequence3: the FMI 3.0 target (fuzz_targets/call_sequence3.rs) -----------------------
+# Op byte: op = b % 32, slot (b >> 5) & 1, bit 6: an instance made on demand is Model Exchange.
+# Value references are an index into the harness's pool: the variable table in its order (read
+# here from the built FMI 2.0 modelDescription.xml, the same table), then the two event
+# indicators, time (0), then value references the table does not have.
+import re
+import zipfile
+
+OUT3 = pathlib.Path(__file__).resolve().parent / "corpus" / "call_sequence3"
+FMU = pathlib.Path(__file__).resolve().parent.parent / "target" / "fmu" / "HydraulicDamper.fmu"
+_md = zipfile.ZipFile(FMU).read("modelDescription.xml").decode()
+POOL = [int(x) for x in re.findall(r'<ScalarVariable[^>]*valueReference="(\d+)"', _md)]
+POOL += [300, 301, 0]
+BAD = len(POOL)  # the first value reference the table does not have
+
+
+def vr(x):
+    return POOL.index(x)
+
+
+ME3 = 64
+INIT3 = [28, R["0"], R["0"], 0]            # enter + exit initialization (CS: Step Mode)
+ME_INIT3 = [ME3 + 28, R["0"], R["0"], 2]   # ME: + update discrete states + continuous-time mode
+OUT_ALL = [30]                             # every Float64 output and event indicator
+STATE_CYCLE = [14, 1, 18, 5, 0, 4, 19, 2, 0, 15, 5, 0, 17, 5, 0, 1, 16, 5, 0, 1]
+
+
+def me3(sel, n=0):
+    """op 25: ME function sel % 12 (0 EnterEventMode, 1 UpdateDiscreteStates, 2
+    EnterContinuousTimeMode, 3 CompletedIntegratorStep, 4 SetTime, 5 SetContinuousStates,
+    6 GetEventIndicators, 7 GetContinuousStates, 8 GetContinuousStateDerivatives, 9 nominals,
+    10 number of states, 11 number of event indicators); n the array length byte (% 4)."""
+    return [25, sel, n]
+
+
+seeds3 = {
+    # CS: init, inputs, outputs, steps with their outputs, FMU state round trip, derivatives,
+    # output derivatives, dependencies, terminate, reset, free
+    "cs_basic_cycle": INIT3 + [29, R["0.01"], R["0.3"]] + OUT_ALL + [23, 1, R["1e-3"]] + OUT_ALL
+    + STATE_CYCLE
+    + [22, 2, 2, 0, vr(10), vr(18), vr(1), vr(2), R["1.5"], R["-0.3"]]
+    + [21, 2, 2, 0, vr(10), vr(18), vr(1), vr(2), R["1.5"], R["-0.3"]]
+    + [24, 1, 0, vr(10), 1, 2] + [26, vr(10), 2, 26, vr(300), 2, 26, vr(100), 2]
+    + [23, 1, R["1e-3"], 5, 7, 0, vr(19), 2, 6, 1],
+    # parameters before initialization (one NaN: refused), Int32/Boolean, bad value references
+    "cs_params": [8, 2, 0, vr(100), vr(113), R["797.18"], R["nan"], 6,
+                  8, 2, 0, vr(100), vr(113), R["797.18"], R["1e3"],
+                  10, 1, 0, vr(110), 2, 2, 12, 1, 0, vr(111), 0, 2, 9, 1, 0, vr(110), 2,
+                  8, 1, 0, BAD + 3, 2, 8, 1, 0, vr(300), 2, 8, 1, 0, vr(0), 2, 6,
+                  28, R["0"], R["1.5"], 1, 7, 2, 0, vr(0), vr(17), 2, 9, 1, 0, vr(17), 2,
+                  8, 1, 0, vr(100), R["797.18"], 23, 0, R["0"], R["max"]],
+    # wrong states, ME functions on CS, NULL instance, unsupported functions, other types,
+    # nValues != nValueReferences, NULL arrays, DoStep with a NULL output
+    "cs_illegal": [7, 1, 0, vr(10), 2, 5, 23, 1, R["1e-3"], 6]
+    + [25, 0, 0, 25, 6, 2, 6, 27, 5, 27, 8, 27, 12, 27, 14, 27, 15, 31, 2, 0, 31, 16, 0, 6]
+    + [13, 0x82, 1, vr(1), 3, 0x61, 0x23, 0x62, 13, 0x05, 0, 13, 0x83, 2, vr(1), vr(2)]
+    + INIT3 + [7, 2, 0, vr(10), vr(11), 0, 7, 2, 2, vr(10), vr(11), 2, 23, 0x11, R["1e-3"]]
+    + [2, 1, 3, 1, 2, 3, 0x23, 0x25, 0x73, 2, 0x81, 2, 4, 5] + [0, 5, 7, 0x07],
+    # serialized states: flipped bytes, tampered fields with a fixed checksum, foreign blobs
+    "cs_tampered_state": INIT3 + [14, 1, 18, 5, 0, 4, 20, 0, 0, 3, 19, 2, 1, 20, 0, 1, 5,
+                                  R["nan"], 19, 2, 2, 20, 0, 4, R["inf"], 1, R["0"], 19, 2, 3,
+                                  20, 0, 2, 9, 0xFF, 19, 2, 4, 19, 0x12, 0, 7, 0x40, 19, 0, 3,
+                                  1, 2, 3, 32 + 19, 2, 1, 20, 0, 5, 20, 0, 7, 19, 2, 5],
+    # instantiation: bad names, tokens (the FMI 2.0 GUID among them), eventModeUsed,
+    # intermediate variables, Scheduled Execution, no logger
+    "instantiate": [0, 0, 7, 0, 0, 1, 7, 0, 0, 2, 7, 0, 0, 0x05, 6, 0, 0, 0x05, 2, 0,
+                    0, 0x25, 7, 0, 0, 0x45, 7, 0x60, 0, 0x45, 7, 0x90, 0, 0x35, 7, 1,
+                    0, 0x15, 7, 2, 7, 1, 0, vr(10), 2],
+}
+seeds3.update({
+    # ME: init, continuous-time mode, states, derivatives, indicators (array and variables),
+    # integrator step, event, FMU state round trip, terminate, free
+    "me_basic_cycle": ME_INIT3 + [29, R["0.01"], R["0.3"]]
+    + me3(6, 2) + me3(7, 1) + me3(8, 1) + me3(9, 1) + OUT_ALL
+    + me3(0x24, 0) + me3(5, 1) + [R["1.5"]] + me3(3) + me3(0) + [29, R["0"], R["-0.3"]]
+    + me3(1) + me3(11) + me3(10) + me3(2) + me3(6, 2) + [8, 1, 0, vr(19), R["10"]]
+    + [22, 2, 2, 0, vr(10), vr(18), vr(1), vr(2), R["1.5"], R["-0.3"]]
+    + STATE_CYCLE + me3(0) + [5, 1],
+    # ME functions in wrong states, wrong array lengths, NULL outputs of
+    # fmi3UpdateDiscreteStates, CS functions on ME, parameters in continuous-time mode
+    "me_illegal": [ME3 + 25, 8, 1] + me3(3) + [ME3 + 23, 1, R["1e-3"], 6]
+    + ME_INIT3 + me3(5, 2) + [R["0"], R["0"]] + me3(0x86, 2) + me3(6, 3) + me3(10) + [6]
+    + [ME3 + 28, R["0"], R["0"], 0] + me3(0x11) + me3(0x51) + me3(0x61) + me3(1) + [6]
+    + ME_INIT3 + [8, 1, 0, vr(100), R["797.18"], 6] + ME_INIT3 + [10, 1, 0, vr(110), 2, 2]
+    + [24, 1, 0, vr(10), 1, 2, 6] + ME_INIT3 + me3(4, 0) + [R["max"]] + me3(0x14, 0)
+    + [R["inf"]] + me3(5, 1) + [R["nan"]] + me3(5, 1) + [R["max"]] + OUT_ALL,
+    # ME states: serialize, tamper the interface and the state code, deserialize into ME and CS
+    "me_tampered_state": ME_INIT3 + [14, 1, 18, 5, 0, 4, 20, 0, 3, 1, 19, 2, 1,
+                                     32 + 19, 2, 1, 20, 0, 0, 9, 19, 2, 2, 15, 5, 1,
+                                     20, 0, 1, 0, R["nan"], 19, 2, 3, 20, 0, 0, 1, 19, 2, 4],
+})
+
+OUT3.mkdir(parents=True, exist_ok=True)
+for name, data in seeds3.items():
+    assert all(0 <= b < 256 for b in data), name
+    (OUT3 / name).write_bytes(bytes(data))
+    print(f"{OUT3 / name}: {len(data)} bytes")

@@ -1,22 +1,25 @@
 #!/usr/bin/env bash
-# Bounded run of the call-sequence fuzzer (cargo-fuzz / libFuzzer, AddressSanitizer) of the
-# FMU's C ABI. Usage: scripts/fuzz.sh [seconds=30] [target=call_sequence] [extra libFuzzer args]
+# Bounded run of the call-sequence fuzzers (cargo-fuzz / libFuzzer, AddressSanitizer) of the
+# FMU's C ABI: call_sequence drives the fmi2* functions, call_sequence3 the fmi3* ones.
+# Usage: scripts/fuzz.sh [seconds=30] [target=both] [extra libFuzzer args]
+# Without a target (or with "both") the two targets share the time: call_sequence gets
+# seconds - seconds/2, call_sequence3 seconds/2 (scripts/test.sh: `fuzz.sh 30` = 15 s + 15 s).
 #
 # Works on the stable toolchain: cargo-fuzz passes -Zsanitizer=address and other -Z flags,
 # which stable rustc accepts with RUSTC_BOOTSTRAP=1 (no nightly needed). Installs cargo-fuzz
-# if it is missing. New corpus entries go to fuzz/corpus-work/ (ignored by git); the committed
-# seeds in fuzz/corpus/<target>/ are only read. Exits non-zero when the fuzzer finds a crash,
-# with the reproducer under fuzz/artifacts/<target>/, or when one of the reproducers of bugs
-# found before (fuzz/regressions/<target>/) fails. Prints the number of executions and appends
-# one line per run (UTC time, commit, duration, libFuzzer args, executions, corpus, result) to
-# $FUZZ_LOG (default docs/fuzz-log.txt, committed: the numbers in docs/robustness.md and the
-# README come from it; FUZZ_LOG= disables it). With -jobs=N the executions of the job logs
-# (fuzz-<i>.log) are added up.
+# if it is missing. New corpus entries go to fuzz/corpus-work/<target>/ (ignored by git); the
+# committed seeds in fuzz/corpus/<target>/ are only read. Exits non-zero when a fuzzer finds a
+# crash, with the reproducer under fuzz/artifacts/<target>/, or when one of the reproducers of
+# bugs found before (fuzz/regressions/<target>/) fails. Prints the number of executions and
+# appends one line per target and run (UTC time, commit, target, duration, libFuzzer args,
+# executions, corpus, result) to $FUZZ_LOG (default docs/fuzz-log.txt, committed: the numbers
+# in docs/robustness.md and the README come from it; FUZZ_LOG= disables it). With -jobs=N the
+# executions of the job logs (fuzz-<i>.log) are added up.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 secs=${1:-30}
-target=${2:-call_sequence}
+target=${2:-both}
 shift $(( $# > 2 ? 2 : $# ))
 
 export RUSTC_BOOTSTRAP=1
@@ -34,15 +37,20 @@ if ! { /sbin/ldconfig -p 2>/dev/null | grep -q libclang || ls /usr/lib/llvm-*/li
   echo "fuzz.sh: warning: libclang not found (fmi-sys's bindgen needs it): run scripts/setup.sh" >&2
 fi
 
+fuzz_log=${FUZZ_LOG-docs/fuzz-log.txt}
+overall=0
+
+# run_target TARGET SECONDS [libFuzzer args]: the reproducers, then the bounded run.
+run_target() {
+local target=$1 secs=$2
+shift 2
+local work log bin rc execs corpus_n n_reg result rev classes t_run t_end f n
+local failed_regressions=()
 work=fuzz/corpus-work/$target
 mkdir -p "$work" "fuzz/artifacts/$target"
 log=fuzz/artifacts/$target/last-run.log
 
-fuzz_log=${FUZZ_LOG-docs/fuzz-log.txt}
-t0=$(date +%s)
-cargo fuzz build --fuzz-dir fuzz "$target"
-t1=$(date +%s)
-echo "fuzz.sh: build took $((t1 - t0)) s; fuzzing $target for $secs s"
+echo "fuzz.sh: fuzzing $target for $secs s"
 
 # First the reproducers of bugs found so far (fuzz/regressions/<target>/): each must pass.
 bin=fuzz/target/x86_64-unknown-linux-gnu/release/$target
@@ -113,6 +121,23 @@ fi
 if [ ${#failed_regressions[@]} -gt 0 ]; then
   echo "fuzz.sh: ${#failed_regressions[@]} regression input(s) FAILED (bugs in the FMU, see docs/robustness.md); reproduce with" >&2
   echo "  RUSTC_BOOTSTRAP=1 FUZZ_TRACE=1 $bin ${failed_regressions[0]}" >&2
-  exit 1
+  return 1
 fi
-exit $rc
+return $rc
+}
+
+t0=$(date +%s)
+if [ "$target" = both ]; then
+  cargo fuzz build --fuzz-dir fuzz
+else
+  cargo fuzz build --fuzz-dir fuzz "$target"
+fi
+t1=$(date +%s)
+echo "fuzz.sh: build took $((t1 - t0)) s"
+if [ "$target" = both ]; then
+  run_target call_sequence $((secs - secs / 2)) "$@" || overall=1
+  run_target call_sequence3 $((secs / 2)) "$@" || overall=1
+else
+  run_target "$target" "$secs" "$@" || overall=$?
+fi
+exit $overall

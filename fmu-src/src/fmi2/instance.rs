@@ -1426,6 +1426,19 @@ impl<M: Model> Instance<M> {
                 self.kind.name()
             ));
         }
+        // Only states this standard has (every one of them allows freeing the instance): FMI
+        // 3.0 has no StepFailed or StepCanceled.
+        if Func::FreeInstance.allowed_in(self.std, self.kind) & snap.mode.bit() == 0 {
+            return Err(format!(
+                "serialized state is in the state {:?}, which {} {} instances do not have",
+                snap.mode,
+                match self.std {
+                    Standard::Fmi2 => "FMI 2.0",
+                    Standard::Other(face) => face.label,
+                },
+                self.kind.name()
+            ));
+        }
         let mut m = snap.model;
         Self::check_param_ranges(&mut m).map_err(|e| format!("serialized state: {e}"))?;
         // Before and during initialization, and in the Error state (reachable from there), only

@@ -188,3 +188,36 @@ fn fmi2_and_fmi3_states_do_not_mix() {
     assert_eq!(a.serialize(h, &mut bytes), Status::Ok);
     assert!(a.deserialize(&bytes, None).is_ok());
 }
+
+#[test]
+fn fmi3_refuses_serialized_states_in_fmi2_only_states() {
+    // Found by the FMI 3.0 fuzzer (fuzz/regressions/call_sequence3/
+    // deserialized_fmi2_only_step_state): a blob claiming StepFailed or StepCanceled, states
+    // FMI 3.0 does not have, was accepted and would have put the instance into them.
+    let mut a: Instance<Damper> =
+        crate::fmi3::new_instance("a", Kind::CoSimulation, None, false, None);
+    for mode in [Mode::StepFailed, Mode::StepCanceled, Mode::StepComplete] {
+        let snap = crate::fmi2::state::Snapshot {
+            kind: Kind::CoSimulation,
+            mode,
+            time: 0.0,
+            stop_time: None,
+            model: Damper::default(),
+        };
+        let bytes =
+            crate::fmi2::state::encode(&snap, &crate::fmi3::instantiation_token::<Damper>());
+        let r = a.deserialize(&bytes, None);
+        assert_eq!(r.is_ok(), mode == Mode::StepComplete, "{mode:?}");
+    }
+    // The FMI 2.0 layer still takes them (fmi2GetFMUstate can hold StepFailed/StepCanceled).
+    let mut b: Instance<Damper> = Instance::new("b", Kind::CoSimulation, None, false, None);
+    let snap = crate::fmi2::state::Snapshot {
+        kind: Kind::CoSimulation,
+        mode: Mode::StepFailed,
+        time: 0.0,
+        stop_time: None,
+        model: Damper::default(),
+    };
+    let bytes = crate::fmi2::state::encode(&snap, &crate::fmi2::guid::<Damper>());
+    assert!(b.deserialize(&bytes, None).is_ok());
+}
