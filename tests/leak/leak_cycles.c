@@ -14,9 +14,14 @@
  * state left for fmi2FreeInstance to release. Every status is checked; any unexpected one
  * makes the program exit with code 1.
  *
- * Usage: leak_cycles PATH/HydraulicDamper.so GUID [CYCLES=1000]
+ * With FMI3_LIB and TOKEN (the binary of HydraulicDamper-fmi3.fmu and its instantiationToken)
+ * the same number of FMI 3.0 cycles follows (tests/leak/leak_fmi3.c: CS and ME instances, FMU
+ * states serialized, deserialized and corrupted, derivatives, error paths).
+ *
+ * Usage: leak_cycles PATH/HydraulicDamper.so GUID [CYCLES=1000 [FMI3_LIB TOKEN]]
  * LEAK_VERBOSE=1 prints the FMU's log messages; LEAK_SELFTEST=1 skips the last
- * fmi2FreeInstance of both interfaces, to see that the check does catch a leak.
+ * fmi2FreeInstance and fmi3FreeInstance of both interfaces, to see that the check does catch
+ * a leak (LEAK_SELFTEST=fmi2 or =fmi3: only those of that standard).
  */
 #include <dlfcn.h>
 #include <stdarg.h>
@@ -120,6 +125,8 @@ static void expect(const char *what, int cycle, fmi2Status got, fmi2Status want)
 
 static int me_steps;
 
+int run_fmi3(const char *so, const char *token, int cycles); /* leak_fmi3.c */
+
 /* One Model Exchange instance through its life; `leak` skips fmi2FreeInstance (self-test). */
 static void me_cycle(int i, const char *guid, const fmi2CallbackFunctions *cb, int leak) {
     const fmi2ValueReference par[] = {100, 113, 114}, in_vr[] = {1, 2}, n_vr[] = {110};
@@ -217,8 +224,8 @@ static void me_cycle(int i, const char *guid, const fmi2CallbackFunctions *cb, i
     } while (0)
 
 int main(int argc, char **argv) {
-    if (argc < 3) {
-        fprintf(stderr, "usage: %s LIB.so GUID [CYCLES]\n", argv[0]);
+    if (argc < 3 || argc == 5) {
+        fprintf(stderr, "usage: %s LIB.so GUID [CYCLES [FMI3_LIB.so TOKEN]]\n", argv[0]);
         return 2;
     }
     const char *guid = argv[2];
@@ -337,7 +344,8 @@ int main(int argc, char **argv) {
         expect("Terminate", i, Terminate(c), fmi2OK);
         if (i % 4 == 1)
             expect("Reset(after terminate)", i, Reset(c), fmi2OK);
-        if (getenv("LEAK_SELFTEST") && i == cycles - 1) {
+        const char *st = getenv("LEAK_SELFTEST");
+        if (st && strcmp(st, "fmi3") != 0 && i == cycles - 1) {
             /* leak the last instances on purpose: valgrind must report them */
             me_cycle(i, guid, &cb, 1);
             continue;
@@ -349,5 +357,8 @@ int main(int argc, char **argv) {
     printf("leak_cycles: %d cycles (CS + ME instances), %d ME integrator steps, %lu log messages, "
            "%d unexpected statuses\n",
            cycles, me_steps, messages, failures);
-    return failures ? 1 : 0;
+    int rc3 = argc > 5 ? run_fmi3(argv[4], argv[5], cycles) : 0;
+    if (rc3 == 2)
+        return 2;
+    return failures || rc3 ? 1 : 0;
 }
