@@ -1,5 +1,5 @@
 //! The FMI 3.0 modelDescription.xml, rendered from the same variable table as the FMI 2.0 one
-//! (the same names, value references, units, descriptions and start values) with FMI 3.0
+//! (the same names, value references, units, descriptions, start values and min/max) with FMI 3.0
 //! types: Float64 for Real, Int32 for Integer, Boolean. FMI 3.0 also lists the independent
 //! variable `time` (value reference 0) and the event indicators as variables (the model's
 //! `indicators`, local Float64).
@@ -124,6 +124,10 @@ enum Var3 {
         common: Common,
         #[serde(rename = "@declaredType", skip_serializing_if = "Option::is_none")]
         unit: Option<&'static str>,
+        #[serde(rename = "@min", skip_serializing_if = "Option::is_none")]
+        min: Option<String>,
+        #[serde(rename = "@max", skip_serializing_if = "Option::is_none")]
+        max: Option<String>,
         #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
         start: Option<String>,
         #[serde(rename = "@derivative", skip_serializing_if = "Option::is_none")]
@@ -132,6 +136,10 @@ enum Var3 {
     Int32 {
         #[serde(flatten)]
         common: Common,
+        #[serde(rename = "@min", skip_serializing_if = "Option::is_none")]
+        min: Option<i32>,
+        #[serde(rename = "@max", skip_serializing_if = "Option::is_none")]
+        max: Option<i32>,
         #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
         start: Option<i32>,
     },
@@ -189,10 +197,14 @@ fn var3(v: &Variable) -> Var3 {
         variability: v.variability.as_str(),
         initial: initial_of(v),
     };
+    // The declared ranges, as in the FMI 2.0 XML (the same helper).
+    let (min, max) = crate::bounds(v.range);
     match v.ty {
         Type::Real => Var3::Float64 {
             common,
             unit: v.unit,
+            min: min.map(format_real),
+            max: max.map(format_real),
             start: match v.start {
                 Some(Start::Real(x)) => Some(format_real(x)),
                 _ => None,
@@ -201,6 +213,8 @@ fn var3(v: &Variable) -> Var3 {
         },
         Type::Integer => Var3::Int32 {
             common,
+            min: min.map(|x| x as i32),
+            max: max.map(|x| x as i32),
             start: match v.start {
                 Some(Start::Integer(i)) => Some(i),
                 _ => None,
@@ -227,6 +241,8 @@ fn model_variables() -> Vec<Var3> {
             initial: None,
         },
         unit: None,
+        min: None,
+        max: None,
         start: None,
         derivative: None,
     }];
@@ -241,6 +257,8 @@ fn model_variables() -> Vec<Var3> {
             initial: None,
         },
         unit: z.unit,
+        min: None,
+        max: None,
         start: None,
         derivative: None,
     }));
@@ -362,6 +380,30 @@ mod tests {
             "instantiationToken=\"{}\"",
             f3::instantiation_token::<Damper>()
         )));
+    }
+
+    #[test]
+    fn fmi3_xml_declares_the_ranges_of_the_fmi2_xml() {
+        // The same min/max as FMI 2.0 (one source: the table's ranges), read back per variable.
+        let xml = render_xml3().unwrap();
+        for v in VARIABLES {
+            let at = xml
+                .find(&format!(" name=\"{}\" valueReference=\"{}\"", v.name, v.vr))
+                .unwrap();
+            let elem = &xml[at..at + xml[at..].find("/>").unwrap()];
+            let (min, max) = crate::bounds(v.range);
+            let fmt = |x: f64| match v.ty {
+                Type::Integer => format!("{}", x as i32),
+                _ => format_real(x),
+            };
+            for (attr, want) in [("min", min), ("max", max)] {
+                let got = elem
+                    .split(&format!(" {attr}=\""))
+                    .nth(1)
+                    .map(|r| r[..r.find('"').unwrap()].to_string());
+                assert_eq!(got, want.map(fmt), "{attr} of {}", v.name);
+            }
+        }
     }
 
     #[test]
