@@ -4,7 +4,7 @@ Modules
 -------
 model            quarter car (eq. 16), base-excited SDOF, road inputs, harmonic-balance start state
 damper_ref       independent Python damper formulas (reference only)
-fmu_master       FMU2Slave coupling (RK stages evaluate the FMU's direct feedthrough output)
+fmu_master       FMU2Slave/FMU3Slave coupling (RK stages evaluate the FMU's direct feedthrough output); open_fmu loads either FMI version
 implicit         fixed-step couplings: linearly implicit Rosenbrock (FMU directional derivatives), ZOH, RK4
 reference        scipy solve_ivp reference integrator (no FMU)
 transmissibility steady-state harmonic response and transmissibility

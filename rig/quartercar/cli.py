@@ -62,7 +62,8 @@ def _freqs(args, refine=True):
 
 def _damper_args(p, vehicle_help="m_s=400"):
     p.add_argument("--fmu", default=None,
-                   help="path of HydraulicDamper.fmu (default: $HYDRAULIC_DAMPER_FMU, else "
+                   help="path of HydraulicDamper.fmu or HydraulicDamper-fmi3.fmu (FMI 2.0 or 3.0, from its "
+                        "modelDescription's fmiVersion; default: $HYDRAULIC_DAMPER_FMU, else "
                         "target/fmu/HydraulicDamper.fmu of the repository / the current directory or a parent)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="FMU parameter (any of its modelDescription, e.g. reliefSplit=true, k=160000) or vehicle "

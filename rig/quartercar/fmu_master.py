@@ -47,36 +47,169 @@ def default_fmu_path() -> str:
     return find_fmu()
 
 
-# --------------------------------------------------------------------------- damper back-ends
+# --------------------------------------------------------------------------- loading the FMU
+# The one place that knows both standards: the couplings (FmuDamper here, the implicit coupling,
+# the Model Exchange coupling, the full car) are written against fmpy's FMI 2.0 objects
+# (FMU2Slave / FMU2Model: their high-level methods, ``component`` and the raw ctypes functions in
+# ``_functions``). An FMI 3.0 archive (modelDescription fmiVersion "3.0") is loaded as fmpy's
+# FMU3Slave / FMU3Model behind :class:`Fmi3As2`, which offers those same calls, each mapped to its
+# FMI 3.0 counterpart (fmi2SetReal -> fmi3SetFloat64, fmi2DoStep -> fmi3DoStep, ...). Variable
+# types are given in FMI 2.0 terms for both (Float64 -> Real, Int32 -> Integer).
 _EXTRACTED: dict = {}
 
 
 def _extract(path):
     from fmpy import extract, read_model_description
+    from .fmu_params import fmi2_type_name
     key = os.path.abspath(path)
     if key not in _EXTRACTED:
         md = read_model_description(key)
+        for v in md.modelVariables:
+            v.type = fmi2_type_name(v.type)
         unzipdir = extract(key)
         atexit.register(shutil.rmtree, unzipdir, True)
         _EXTRACTED[key] = (md, unzipdir)
     return _EXTRACTED[key]
 
 
+def fmi_major_version(path) -> int:
+    """2 or 3, from the FMU's modelDescription.xml (fmiVersion)."""
+    md, _ = _extract(path)
+    return 3 if str(md.fmiVersion).startswith("3") else 2
+
+
+class Fmi3As2:
+    """An fmpy FMU3Slave / FMU3Model with the FMI 2.0 calls of fmpy's FMU2Slave / FMU2Model that
+    the rig's couplings use. Raw functions (``_functions["fmi2..."]``) keep the FMI 2.0 C
+    signatures and return the FMI 3.0 status (the same values)."""
+
+    def __init__(self, fmu3, interface: str):
+        from ctypes import byref, c_bool, c_double
+        self._f3 = fmu3
+        self.interface = interface
+        self._start, self._tol, self._stop = 0.0, None, None
+        f = fmu3._functions
+        set64, get64, geti = f["fmi3SetFloat64"], f["fmi3GetFloat64"], f["fmi3GetInt32"]
+        fns = {
+            "fmi2SetReal": lambda c, vr, n, v: set64(c, vr, n, v, n),
+            "fmi2GetReal": lambda c, vr, n, v: get64(c, vr, n, v, n),
+            "fmi2GetInteger": lambda c, vr, n, v: geti(c, vr, n, v, n),
+        }
+        dd = f["fmi3GetDirectionalDerivative"]
+        # fmi2GetDirectionalDerivative(c, unknowns, nU, knowns, nK, dvKnown[nK], dvUnknown[nU])
+        fns["fmi2GetDirectionalDerivative"] = lambda c, u, nu, k, nk, seed, out: dd(
+            c, u, nu, k, nk, seed, nk, out, nu)
+        if interface == "cs":
+            step = f["fmi3DoStep"]
+            ev, term, early, last = c_bool(), c_bool(), c_bool(), c_double()
+            refs = (byref(ev), byref(term), byref(early), byref(last))
+            self._step_flags = (ev, term, early, last)
+
+            def do_step(c, t, h, no_set_prior):
+                return step(c, t, h, no_set_prior, *refs)
+            fns["fmi2DoStep"] = do_step
+        else:
+            fns.update({
+                "fmi2SetTime": f["fmi3SetTime"],
+                "fmi2SetContinuousStates": f["fmi3SetContinuousStates"],
+                "fmi2GetContinuousStates": f["fmi3GetContinuousStates"],
+                "fmi2GetDerivatives": f["fmi3GetContinuousStateDerivatives"],
+                "fmi2GetEventIndicators": f["fmi3GetEventIndicators"],
+            })
+        self._functions = fns
+
+    @property
+    def component(self):
+        return self._f3.component
+
+    # high-level calls (fmpy raises on fmi3Error)
+    def instantiate(self):
+        self._f3.instantiate()
+
+    def reset(self):
+        self._f3.reset()
+
+    def setReal(self, vr, values):
+        self._f3.setFloat64(vr, values)
+
+    def getReal(self, vr):
+        return self._f3.getFloat64(vr)
+
+    def setInteger(self, vr, values):
+        self._f3.setInt32(vr, values)
+
+    def getInteger(self, vr):
+        return self._f3.getInt32(vr)
+
+    def setBoolean(self, vr, values):
+        self._f3.setBoolean(vr, values)
+
+    def setupExperiment(self, tolerance=None, startTime=0.0, stopTime=None):
+        # FMI 3.0 passes the experiment to fmi3EnterInitializationMode
+        self._tol, self._start, self._stop = tolerance, startTime, stopTime
+
+    def enterInitializationMode(self):
+        self._f3.enterInitializationMode(tolerance=self._tol, startTime=self._start, stopTime=self._stop)
+
+    def exitInitializationMode(self):
+        self._f3.exitInitializationMode()
+
+    def newDiscreteStates(self):
+        # (discreteStatesNeedUpdate, terminateSimulation, nominalsChanged, valuesChanged,
+        #  nextEventTimeDefined, nextEventTime): FMU2Model.newDiscreteStates' order
+        return self._f3.updateDiscreteStates()
+
+    def enterContinuousTimeMode(self):
+        return self._f3.enterContinuousTimeMode()
+
+    def fmi2EnterEventMode(self, c):
+        return self._f3.fmi3EnterEventMode(c)
+
+    def fmi2EnterContinuousTimeMode(self, c):
+        return self._f3.fmi3EnterContinuousTimeMode(c)
+
+    def terminate(self):
+        self._f3.terminate()
+
+    def freeInstance(self):
+        self._f3.freeInstance()
+
+
+def open_fmu(path: str, interface: str, instance_name: str):
+    """(model description, instance) of the FMU at ``path`` for ``interface`` 'cs' or 'me',
+    instantiated: an fmpy FMU2Slave / FMU2Model for an FMI 2.0 archive, an FMU3Slave /
+    FMU3Model behind :class:`Fmi3As2` for an FMI 3.0 one."""
+    md, unzipdir = _extract(path)
+    part = md.coSimulation if interface == "cs" else md.modelExchange
+    if part is None:
+        raise ValueError(f"{path} does not declare {'Co-Simulation' if interface == 'cs' else 'Model Exchange'}")
+    kw = dict(unzipDirectory=unzipdir, modelIdentifier=part.modelIdentifier, instanceName=instance_name)
+    if fmi_major_version(path) == 3:
+        from fmpy.fmi3 import FMU3Model, FMU3Slave
+        cls = FMU3Slave if interface == "cs" else FMU3Model
+        fmu = Fmi3As2(cls(guid=md.instantiationToken, **kw), interface)
+    else:
+        from fmpy.fmi2 import FMU2Model, FMU2Slave
+        cls = FMU2Slave if interface == "cs" else FMU2Model
+        fmu = cls(guid=md.guid, **kw)
+    fmu.instantiate()
+    return md, fmu
+
+
+# --------------------------------------------------------------------------- damper back-ends
 class FmuDamper:
-    """The HydraulicDamper FMU driven through fmpy's FMU2Slave, with a low-overhead fast path."""
+    """The HydraulicDamper FMU (FMI 2.0 or 3.0, see :func:`open_fmu`) driven through fmpy's
+    FMU2Slave / FMU3Slave, with a low-overhead fast path."""
 
     kind = "fmu"
 
     def __init__(self, fmu_path: str | None = None, params: DamperParams | None = None,
                  instance_name: str = "damper"):
-        from fmpy.fmi2 import FMU2Slave
         self.path = os.path.abspath(fmu_path or default_fmu_path())
-        md, unzipdir = _extract(self.path)
+        md, self.fmu = open_fmu(self.path, "cs", instance_name)  # FMI 2.0 or 3.0
         self.md = md
+        self.fmi_version = fmi_major_version(self.path)
         self.vars = {v.name: v for v in md.modelVariables}
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
-        self.fmu.instantiate()
         self._initialized = False
         fn = self.fmu._functions
         self._set = fn["fmi2SetReal"]

@@ -67,10 +67,19 @@ class ParamInfo:
 
 _TABLES: dict = {}
 
+# FMI 3.0 type names in the FMI 2.0 terms the rig uses (the FMU's Float64 variables are its
+# FMI 2.0 Reals, Int32 its Integers).
+_FMI3_TYPES = {"Float64": "Real", "Int32": "Integer"}
+
+
+def fmi2_type_name(t: str) -> str:
+    """'Real', 'Integer', 'Boolean' for a variable type of either standard."""
+    return _FMI3_TYPES.get(t, t)
+
 
 def parameter_table(fmu_path: str) -> dict:
     """{name: ParamInfo} of the FMU's tunable/fixed parameters (causality 'parameter'), read from
-    its modelDescription.xml."""
+    its modelDescription.xml (FMI 2.0 or 3.0; types in FMI 2.0 terms)."""
     import os
     key = os.path.abspath(fmu_path)
     if key not in _TABLES:
@@ -84,7 +93,7 @@ def parameter_table(fmu_path: str) -> dict:
             def num(x):
                 return None if x is None else float(x)
             unit = v.unit or (v.declaredType.unit if getattr(v, "declaredType", None) is not None else None)
-            tab[v.name] = ParamInfo(v.name, v.type, v.start, num(getattr(v, "min", None)),
+            tab[v.name] = ParamInfo(v.name, fmi2_type_name(v.type), v.start, num(getattr(v, "min", None)),
                                     num(getattr(v, "max", None)), unit, v.description or "")
         _TABLES[key] = tab
     return _TABLES[key]

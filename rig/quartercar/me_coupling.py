@@ -36,7 +36,7 @@ from scipy.integrate import solve_ivp
 
 from .bump import TransientResult, peaks_of
 from .damper_ref import DamperParams
-from .fmu_master import FmuDamper, _extract, default_fmu_path
+from .fmu_master import FmuDamper, default_fmu_path, open_fmu
 from .model import Bump, QuarterCar
 
 
@@ -72,24 +72,19 @@ class FmuCallError(RuntimeError):
 
 
 class MeDamper:
-    """The HydraulicDamper FMU instantiated for Model Exchange (fmpy FMU2Model, raw ctypes calls)."""
+    """The HydraulicDamper FMU instantiated for Model Exchange (fmpy FMU2Model or, for an FMI 3.0
+    archive, FMU3Model through :func:`quartercar.fmu_master.open_fmu`; raw ctypes calls)."""
 
     kind = "fmu-me"
 
     def __init__(self, fmu_path: str | None = None, params: DamperParams | None = None,
                  instance_name: str = "damper_me"):
-        from fmpy.fmi2 import FMU2Model
         self.path = os.path.abspath(fmu_path or default_fmu_path())
-        md, unzipdir = _extract(self.path)
-        if md.modelExchange is None:
-            raise ValueError(f"{self.path} does not declare Model Exchange")
+        md, self.fmu = open_fmu(self.path, "me", instance_name)  # FMI 2.0 or 3.0
         self.md = md
         self.vars = {v.name: v for v in md.modelVariables}
         self.nx = len(md.derivatives)
-        self.nz = int(md.numberOfEventIndicators)
-        self.fmu = FMU2Model(guid=md.guid, unzipDirectory=unzipdir,
-                             modelIdentifier=md.modelExchange.modelIdentifier, instanceName=instance_name)
-        self.fmu.instantiate()
+        self.nz = len(md.eventIndicators) if md.numberOfEventIndicators is None else int(md.numberOfEventIndicators)
         fn = self.fmu._functions
         self._c = self.fmu.component
         self._f_set_time = fn["fmi2SetTime"]
