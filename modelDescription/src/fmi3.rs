@@ -356,6 +356,62 @@ fn leak_text(s: String) -> &'static str {
     Box::leak(s.into_boxed_str())
 }
 
+/// README.md's interface table in FMI 3.0 terms: the variables of the FMI 3.0
+/// modelDescription.xml grouped by element, causality and variability (from the same table as
+/// the XML; `readme_shows_the_fmi3_interface_table` checks that README.md holds it).
+pub fn interface_table3_markdown() -> String {
+    let mut rows: Vec<(String, &'static str, Vec<String>)> = vec![(
+        "`<Float64>` independent, continuous".into(),
+        "— (the time argument of the FMI 2.0 functions)",
+        vec![format!("{TIME_VR} time (s)")],
+    )];
+    for v in VARIABLES {
+        let (elem, fmi2) = match v.ty {
+            Type::Real => ("Float64", "Real"),
+            Type::Integer => ("Int32", "Integer"),
+            Type::Boolean => ("Boolean", "Boolean"),
+        };
+        let kind = format!(
+            "`<{elem}>` {}, {}",
+            v.causality.as_str(),
+            v.variability.as_str()
+        );
+        let (min, max) = crate::bounds(v.range);
+        let mut item = format!("{} {}", v.vr, v.name);
+        let mut extra = Vec::new();
+        if let Some(u) = v.unit {
+            extra.push(u.to_string());
+        }
+        match (min, max) {
+            (Some(a), Some(b)) => extra.push(format!("[{a}, {b}]")),
+            (Some(a), None) => extra.push(format!("min {a}")),
+            _ => {}
+        }
+        if !extra.is_empty() {
+            item.push_str(&format!(" ({})", extra.join(", ")));
+        }
+        match rows.iter_mut().find(|(k, _, _)| *k == kind) {
+            Some((_, _, items)) => items.push(item),
+            None => rows.push((kind, fmi2, vec![item])),
+        }
+    }
+    rows.push((
+        "`<Float64>` local, continuous (the `<EventIndicator>`s)".into(),
+        "— (FMI 2.0 only counts event indicators)",
+        INFO.indicators
+            .iter()
+            .map(|z| format!("{} {} ({})", z.vr, z.name, z.unit.unwrap_or("1")))
+            .collect(),
+    ));
+    let mut out = String::from(
+        "| FMI 3.0 variables | value reference, name (unit, declared range) | FMI 2.0 type |\n|---|---|---|\n",
+    );
+    for (kind, fmi2, items) in rows {
+        out.push_str(&format!("| {kind} | {} | {fmi2} |\n", items.join(", ")));
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -380,6 +436,17 @@ mod tests {
             "instantiationToken=\"{}\"",
             f3::instantiation_token::<Damper>()
         )));
+    }
+
+    #[test]
+    fn readme_shows_the_fmi3_interface_table() {
+        let readme =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md")).unwrap();
+        let table = interface_table3_markdown();
+        assert!(
+            readme.contains(&table),
+            "README.md's FMI 3.0 interface table is out of date; it must contain:\n{table}"
+        );
     }
 
     #[test]

@@ -1,5 +1,7 @@
 //! Runs `scripts/fmi-sim-check.sh`: simulates the FMU with `fmi-sim` (rust-fmi's
-//! command-line master) on a sampled input and compares its CSV with fmpy's result.
+//! command-line master) on a sampled input and compares its CSV with fmpy's result; then the
+//! FMI 3.0 FMU next to it (`HydraulicDamper-fmi3.fmu`) in fmi-sim's FMI 3.0 mode, Co-Simulation
+//! against fmpy and against the FMI 2.0 run, and Model Exchange of both FMUs against each other.
 //!
 //! Ignored by default because the script may first have to build `fmi-sim` from crates.io
 //! (several minutes). Run it with
