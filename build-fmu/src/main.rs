@@ -19,6 +19,12 @@
 //!
 //! It also writes, with the same binaries, the FMI 3.0 FMU `<out stem>-fmi3.fmu`
 //! (`binaries/<FMI 3.0 platform>/HydraulicDamper.<ext>` for every platform built).
+//!
+//! Without `--features` it then builds the second model, the quarter-car body (crate
+//! `quarter-car-body`, `vehicle-fmu/`), for the same platforms into
+//! `<out dir>/QuarterCarBody.fmu` (FMI 2.0 CS + ME), and zips the SSP package
+//! `target/ssp/QuarterCar.ssp`: `SystemStructure.ssd` (from `ssp/QuarterCar.ssd`), and under
+//! `resources/` both FMUs, the parameter sets `ssp/*.ssv` and the damper presets `presets/*.ssv`.
 
 mod platforms;
 
@@ -28,6 +34,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use hydraulic_damper::variables::MODEL_IDENTIFIER;
+use quarter_car_body::variables::MODEL_IDENTIFIER as VEHICLE_IDENTIFIER;
 use platforms::{Platform, Toolchain};
 
 fn workspace_root() -> PathBuf {
@@ -214,8 +221,36 @@ fn env_key(target: &str) -> String {
     target.to_uppercase().replace(['-', '.'], "_")
 }
 
+/// A cdylib crate of the workspace: its package name and its library's file stem.
+#[derive(Clone, Copy)]
+struct Crate {
+    package: &'static str,
+    lib: &'static str,
+}
+
+const DAMPER: Crate = Crate {
+    package: "hydraulic-damper",
+    lib: "hydraulic_damper",
+};
+const VEHICLE: Crate = Crate {
+    package: "quarter-car-body",
+    lib: "quarter_car_body",
+};
+
 /// Builds the cdylib for `p` and returns the path of the file cargo wrote.
 fn build(
+    p: &Platform,
+    root: &Path,
+    target: &Path,
+    features: Option<&str>,
+) -> Result<PathBuf, String> {
+    build_crate(DAMPER, p, root, target, features)
+}
+
+/// Builds the cdylib of `krate` for `p` (alone: `-p <package>`, so that the damper's `export`
+/// feature is not unified into the vehicle's build) and returns the path of the file.
+fn build_crate(
+    krate: Crate,
     p: &Platform,
     root: &Path,
     target: &Path,
@@ -234,7 +269,7 @@ fn build(
                 target.to_path_buf()
             };
             cmd = Command::new(&host_cargo);
-            cmd.args(["build", "--release", "--lib", "-p", "hydraulic-damper"]);
+            cmd.args(["build", "--release", "--lib", "-p", krate.package]);
             out_dir = lib_target.join("release");
         }
         Toolchain::ZigGlibc { glibc } => {
@@ -252,7 +287,7 @@ fn build(
                     "--release",
                     "--lib",
                     "-p",
-                    "hydraulic-damper",
+                    krate.package,
                     "--target",
                 ])
                 .arg(format!("{}.{glibc}", p.rust_target));
@@ -282,7 +317,7 @@ fn build(
                 .env_remove("RUSTDOC")
                 // The hyphenated form has bindgen's highest priority (over cargo-zigbuild's).
                 .env(format!("BINDGEN_EXTRA_CLANG_ARGS_{}", p.rust_target), inc)
-                .args(["--release", "--lib", "-p", "hydraulic-damper", "--target"])
+                .args(["--release", "--lib", "-p", krate.package, "--target"])
                 .arg(format!("{}{zig_suffix}", p.rust_target))
                 .args(["-Z", "build-std=std,panic_unwind"]);
             out_dir = lib_target.join(p.rust_target).join("release");
@@ -304,7 +339,10 @@ fn build(
     if let Some(f) = features {
         cmd.args(["--features", f]);
     }
-    eprintln!("build-fmu: building {} ({})", p.name, p.rust_target);
+    eprintln!(
+        "build-fmu: building {} for {} ({})",
+        krate.package, p.name, p.rust_target
+    );
     let status = cmd
         .status()
         .map_err(|e| format!("cannot run {:?}: {e}", cmd.get_program()))?;
@@ -314,7 +352,7 @@ fn build(
             p.name
         ));
     }
-    Ok(out_dir.join(p.cargo_file))
+    Ok(out_dir.join(p.cargo_file.replace(DAMPER.lib, krate.lib)))
 }
 
 /// `llvm-lipo -create`: one universal Mach-O of the thin dylibs.
@@ -427,7 +465,103 @@ fn run() -> Result<PathBuf, String> {
     let out3 = out.with_file_name(format!("{stem}-fmi3.fmu"));
     write_fmu(&out3, &entries3)?;
     println!("wrote {}", out3.display());
+    if opts.features.is_none() {
+        let vehicle = out.with_file_name(format!("{VEHICLE_IDENTIFIER}.fmu"));
+        build_vehicle(&opts.platforms, &root, &target, &bin_dir, &vehicle)?;
+        println!("wrote {}", vehicle.display());
+        let ssp = target.join("ssp").join("QuarterCar.ssp");
+        write_ssp(&root, &out, &vehicle, &ssp)?;
+        println!("wrote {}", ssp.display());
+    }
     Ok(out)
+}
+
+/// The quarter-car body FMU (FMI 2.0) for the same platforms as the damper.
+fn build_vehicle(
+    platforms: &[&'static Platform],
+    root: &Path,
+    target: &Path,
+    bin_dir: &Path,
+    out: &Path,
+) -> Result<(), String> {
+    let mut fmi2: Vec<(&'static str, &'static str, Vec<PathBuf>)> = Vec::new();
+    for p in platforms {
+        let lib = build_crate(VEHICLE, p, root, target, None)?;
+        let bytes = fs::read(&lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
+        // Guard against a build with the damper's `export` feature unified in: its fmi3*
+        // symbols (and a second set of fmi2* symbols) would be in the binary.
+        if bytes.windows(15).any(|w| w == b"fmi3Instantiate") {
+            return Err(format!(
+                "{} exports the damper's symbols (fmi3Instantiate): the damper's feature `export` was unified into the vehicle's build",
+                lib.display()
+            ));
+        }
+        let Some(folder) = p.fmi2 else {
+            eprintln!(
+                "build-fmu: {} has no FMI 2.0 folder; no {VEHICLE_IDENTIFIER} binary for it",
+                p.name
+            );
+            continue;
+        };
+        let dir = bin_dir.join(p.fmi3);
+        fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        let kept = dir.join(format!("{VEHICLE_IDENTIFIER}{}", p.suffix));
+        fs::write(&kept, &bytes).map_err(|e| format!("cannot write {}: {e}", kept.display()))?;
+        match fmi2.iter_mut().find(|(f, _, _)| *f == folder) {
+            Some((_, _, files)) if folder == "darwin64" => files.push(kept),
+            Some(_) => return Err(format!("two platforms for binaries/{folder}")),
+            None => fmi2.push((folder, p.suffix, vec![kept])),
+        }
+    }
+    let xml = model_description::render_vehicle_xml()
+        .map_err(|e| format!("rendering the vehicle's modelDescription.xml: {e}"))?;
+    let mut entries: Vec<(String, Vec<u8>)> =
+        vec![("modelDescription.xml".into(), xml.into_bytes())];
+    for (folder, suffix, files) in &fmi2 {
+        let bytes = if files.len() > 1 {
+            let universal = bin_dir.join(format!("{folder}-universal-{VEHICLE_IDENTIFIER}{suffix}"));
+            lipo(files, &universal)?;
+            fs::read(&universal)
+        } else {
+            fs::read(&files[0])
+        }
+        .map_err(|e| format!("cannot read the {folder} binary: {e}"))?;
+        entries.push((
+            format!("binaries/{folder}/{VEHICLE_IDENTIFIER}{suffix}"),
+            bytes,
+        ));
+    }
+    entries.push((
+        "documentation/index.html".into(),
+        model_description::render_vehicle_html().into_bytes(),
+    ));
+    write_fmu(out, &entries)
+}
+
+/// The SSP package: ssp/QuarterCar.ssd as SystemStructure.ssd, both FMUs and every parameter
+/// set (ssp/*.ssv, presets/*.ssv) under resources/.
+fn write_ssp(root: &Path, damper: &Path, vehicle: &Path, out: &Path) -> Result<(), String> {
+    let read = |p: &Path| fs::read(p).map_err(|e| format!("cannot read {}: {e}", p.display()));
+    let mut entries: Vec<(String, Vec<u8>)> = vec![(
+        "SystemStructure.ssd".into(),
+        read(&root.join("ssp").join("QuarterCar.ssd"))?,
+    )];
+    entries.push((format!("resources/{MODEL_IDENTIFIER}.fmu"), read(damper)?));
+    entries.push((format!("resources/{VEHICLE_IDENTIFIER}.fmu"), read(vehicle)?));
+    for dir in ["ssp", "presets"] {
+        let mut names: Vec<PathBuf> = fs::read_dir(root.join(dir))
+            .map_err(|e| format!("cannot list {dir}/: {e}"))?
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|x| x == "ssv"))
+            .collect();
+        names.sort();
+        for p in names {
+            let name = p.file_name().map(|n| n.to_string_lossy().into_owned());
+            entries.push((format!("resources/{}", name.unwrap_or_default()), read(&p)?));
+        }
+    }
+    write_fmu(out, &entries)
 }
 
 fn main() {

@@ -303,7 +303,7 @@ pub fn render_xml3() -> Result<String, quick_xml::SeError> {
                 })
                 .collect(),
         },
-        units: super::unit_definitions(),
+        units: super::unit_definitions(&INFO),
         log_categories: LogCategories {
             categories: hydraulic_damper::fmi2::log_categories::<Damper>()
                 .into_iter()

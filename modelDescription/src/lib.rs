@@ -1,15 +1,21 @@
 //! Renders `modelDescription.xml` (serde + quick-xml) and `documentation/index.html` from the
-//! variable table of the FMU itself (`hydraulic_damper::variables`), so value references, names,
-//! units, starts and dependencies cannot drift from what the binary does.
+//! variable table of the FMU itself, so value references, names, units, starts and dependencies
+//! cannot drift from what the binary does. Written over any [`Model`]'s table
+//! ([`render_xml_for`], [`render_html_for`]): the damper (`hydraulic_damper::variables`,
+//! [`render_xml`], [`render_html`]) and the quarter-car body (`quarter_car_body::variables`,
+//! [`render_vehicle_xml`], [`render_vehicle_html`]).
 
 use hydraulic_damper::fmi2::{self, CS_CAPABILITIES as CAPABILITIES, ME_CAPABILITIES};
-use hydraulic_damper::model::table::{format_real, Causality, Range, Start, Type, Variable};
-use hydraulic_damper::variables::{
-    DEFAULT_EXPERIMENT, INFO, MAX_DERIVATIVE_ORDER, MODEL_DESCRIPTION, MODEL_IDENTIFIER, UNITS,
-    VARIABLES, VERSION,
+use hydraulic_damper::model::table::{
+    format_real, Causality, ModelInfo, Range, Start, Type, Variable,
 };
+use hydraulic_damper::model::Model;
+#[cfg(test)]
+use hydraulic_damper::variables::{INFO, MAX_DERIVATIVE_ORDER, VARIABLES};
 use hydraulic_damper::Damper;
+use quarter_car_body::QuarterCar;
 
+#[cfg(test)]
 fn guid() -> String {
     fmi2::guid::<Damper>()
 }
@@ -249,6 +255,7 @@ pub fn bounds(r: Range) -> (Option<f64>, Option<f64>) {
         Range::Positive => (Some(0.0), None),
         Range::UnitInterval => (Some(0.0), Some(1.0)),
         Range::AtLeast(m) => (Some(m), None),
+        Range::Between(a, b) => (Some(a), Some(b)),
     }
 }
 
@@ -374,7 +381,7 @@ fn initial_of(v: &Variable) -> Option<&'static str> {
     }
 }
 
-fn scalar(v: &Variable) -> ScalarVariable {
+fn scalar(info: &ModelInfo, v: &Variable) -> ScalarVariable {
     let initial = initial_of(v);
     let (min, max) = bounds(v.range);
     let ty = match v.ty {
@@ -386,7 +393,7 @@ fn scalar(v: &Variable) -> ScalarVariable {
                 Some(Start::Real(x)) => Some(format_real(x)),
                 _ => None,
             },
-            derivative: v.derivative_of.map(|s| INFO.index_of(s)),
+            derivative: v.derivative_of.map(|s| info.index_of(s)),
         },
         Type::Integer => TypeXml::Integer {
             // Integer ranges are whole numbers (n >= 1); the cast is exact.
@@ -415,24 +422,26 @@ fn scalar(v: &Variable) -> ScalarVariable {
     }
 }
 
-/// The Unknown of `v` with its direct dependencies on the inputs (all "dependent").
-fn with_dependencies(v: &Variable) -> Unknown {
+/// The Unknown of `v` with its direct dependencies on the inputs (and, for a model with
+/// several continuous states, the states) (all "dependent").
+fn with_dependencies(info: &ModelInfo, v: &Variable) -> Unknown {
     let deps: Vec<String> = v
         .depends_on
         .iter()
-        .map(|d| INFO.index_of(*d).to_string())
+        .map(|d| info.index_of(*d).to_string())
         .collect();
     Unknown {
-        index: INFO.index_of(v.vr),
+        index: info.index_of(v.vr),
         dependencies_kind: Some(vec!["dependent"; deps.len()].join(" ")),
         dependencies: Some(deps.join(" ")),
     }
 }
 
 /// UnitDefinitions: every unit of the table with its SI base-unit exponents (both standards).
-fn unit_definitions() -> UnitDefinitions {
+fn unit_definitions(info: &ModelInfo) -> UnitDefinitions {
     UnitDefinitions {
-        units: UNITS
+        units: info
+            .units
             .iter()
             .map(|u| UnitXml {
                 name: u.name,
@@ -446,26 +455,29 @@ fn unit_definitions() -> UnitDefinitions {
     }
 }
 
-fn model_structure() -> ModelStructure {
-    let outputs = VARIABLES
+fn model_structure(info: &ModelInfo) -> ModelStructure {
+    let outputs = info
+        .variables
         .iter()
         .filter(|v| v.causality == Causality::Output)
-        .map(with_dependencies)
+        .map(|v| with_dependencies(info, v))
         .collect();
     // The state derivatives (Model Exchange): der(energy) = lossPower, depending on v_rel.
-    let derivatives = VARIABLES
+    let derivatives = info
+        .variables
         .iter()
         .filter(|v| v.derivative_of.is_some())
-        .map(with_dependencies)
+        .map(|v| with_dependencies(info, v))
         .collect();
     // Calculated outputs (the state derivative among them) and calculated parameters, in
     // index order; they depend on the parameters and (outputs) the inputs, so the dependencies
     // attribute is left out ("all"). The state `energy` has initial = exact and is not one.
-    let initial_unknowns = VARIABLES
+    let initial_unknowns = info
+        .variables
         .iter()
         .filter(|v| initial_of(v) == Some("calculated"))
         .map(|v| Unknown {
-            index: INFO.index_of(v.vr),
+            index: info.index_of(v.vr),
             dependencies: None,
             dependencies_kind: None,
         })
@@ -481,24 +493,36 @@ fn model_structure() -> ModelStructure {
     }
 }
 
-/// The modelDescription.xml text.
+/// The damper's modelDescription.xml text.
 pub fn render_xml() -> Result<String, quick_xml::SeError> {
-    let (start, stop, step) = DEFAULT_EXPERIMENT;
+    render_xml_for::<Damper>()
+}
+
+/// The quarter-car body's modelDescription.xml text.
+pub fn render_vehicle_xml() -> Result<String, quick_xml::SeError> {
+    render_xml_for::<QuarterCar>()
+}
+
+/// The modelDescription.xml text of model `M`, from its table (`M::INFO`).
+pub fn render_xml_for<M: Model>() -> Result<String, quick_xml::SeError> {
+    let info = M::INFO;
+    let (start, stop, step) = info.default_experiment;
+    let id = info.model_identifier;
     let md = ModelDescription {
         fmi_version: "2.0",
-        model_name: MODEL_IDENTIFIER,
-        guid: guid(),
-        description: MODEL_DESCRIPTION,
+        model_name: id,
+        guid: fmi2::guid::<M>(),
+        description: info.description,
         author: AUTHOR,
-        version: VERSION,
+        version: info.version,
         copyright: COPYRIGHT,
         license: LICENSE,
         generation_tool: "HydraulicDamper build-fmu (Rust, serde + quick-xml)",
         generation_date_and_time: generation_date_and_time(),
         naming: "flat",
-        event_indicators: INFO.event_indicators,
+        event_indicators: info.event_indicators,
         model_exchange: ModelExchange {
-            model_identifier: MODEL_IDENTIFIER,
+            model_identifier: id,
             needs_execution_tool: me_capability("needsExecutionTool"),
             completed_step_not_needed: me_capability("completedIntegratorStepNotNeeded"),
             once_per_process: me_capability("canBeInstantiatedOnlyOncePerProcess"),
@@ -508,11 +532,11 @@ pub fn render_xml() -> Result<String, quick_xml::SeError> {
             directional_derivative: me_capability("providesDirectionalDerivative"),
         },
         co_simulation: CoSimulation {
-            model_identifier: MODEL_IDENTIFIER,
+            model_identifier: id,
             needs_execution_tool: capability("needsExecutionTool"),
             variable_step: capability("canHandleVariableCommunicationStepSize"),
             interpolate_inputs: capability("canInterpolateInputs"),
-            max_output_derivative_order: MAX_DERIVATIVE_ORDER,
+            max_output_derivative_order: info.max_output_derivative_order,
             asynchronous: capability("canRunAsynchronuously"),
             once_per_process: capability("canBeInstantiatedOnlyOncePerProcess"),
             no_memory_management: capability("canNotUseMemoryManagementFunctions"),
@@ -520,9 +544,9 @@ pub fn render_xml() -> Result<String, quick_xml::SeError> {
             serialize_state: capability("canSerializeFMUstate"),
             directional_derivative: capability("providesDirectionalDerivative"),
         },
-        units: unit_definitions(),
+        units: unit_definitions(info),
         log_categories: LogCategories {
-            categories: fmi2::log_categories::<Damper>()
+            categories: fmi2::log_categories::<M>()
                 .into_iter()
                 .map(|(name, description)| CategoryXml { name, description })
                 .collect(),
@@ -533,9 +557,9 @@ pub fn render_xml() -> Result<String, quick_xml::SeError> {
             step: format_real(step),
         },
         model_variables: ModelVariables {
-            variables: VARIABLES.iter().map(scalar).collect(),
+            variables: info.variables.iter().map(|v| scalar(info, v)).collect(),
         },
-        model_structure: model_structure(),
+        model_structure: model_structure(info),
     };
     let mut body = String::new();
     let mut ser = quick_xml::se::Serializer::new(&mut body);
@@ -552,9 +576,15 @@ fn html_escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-/// The variable table as Markdown rows (used by the HTML page and checked against README.md).
+/// The damper's variable table as Markdown rows (used by the HTML page and checked against
+/// README.md).
 pub fn variable_rows() -> Vec<[String; 8]> {
-    VARIABLES
+    variable_rows_of(Damper::INFO)
+}
+
+/// The variable table of a model as Markdown rows.
+pub fn variable_rows_of(info: &ModelInfo) -> Vec<[String; 8]> {
+    info.variables
         .iter()
         .map(|v| {
             let start = match v.start {
@@ -577,12 +607,17 @@ pub fn variable_rows() -> Vec<[String; 8]> {
         .collect()
 }
 
-/// The interface table in Markdown, as README.md shows it.
+/// The damper's interface table in Markdown, as README.md shows it.
 pub fn interface_table_markdown() -> String {
+    interface_table_markdown_of(Damper::INFO)
+}
+
+/// The interface table of a model in Markdown.
+pub fn interface_table_markdown_of(info: &ModelInfo) -> String {
     let mut t = String::from(
         "| vr | name | causality | variability | type | unit | start | description |\n|---|---|---|---|---|---|---|---|\n",
     );
-    for r in variable_rows() {
+    for r in variable_rows_of(info) {
         t.push_str(&format!("| {} |\n", r.join(" | ")));
     }
     t
@@ -590,17 +625,52 @@ pub fn interface_table_markdown() -> String {
 
 /// docs/model.md as HTML (CommonMark with tables, pulldown-cmark).
 pub fn model_html() -> String {
+    markdown_html(MODEL_MD)
+}
+
+/// Markdown as HTML (CommonMark with tables, pulldown-cmark).
+pub fn markdown_html(md: &str) -> String {
     let opts = pulldown_cmark::Options::ENABLE_TABLES;
     let mut out = String::new();
-    pulldown_cmark::html::push_html(&mut out, pulldown_cmark::Parser::new_ext(MODEL_MD, opts));
+    pulldown_cmark::html::push_html(&mut out, pulldown_cmark::Parser::new_ext(md, opts));
     out
+}
+
+/// docs/vehicle.md, rendered into the quarter-car body's documentation/index.html.
+pub const VEHICLE_MD: &str = include_str!("../../docs/vehicle.md");
+
+/// The quarter-car body's documentation/index.html (docs/vehicle.md, the variable table, the
+/// capabilities).
+pub fn render_vehicle_html() -> String {
+    render_html_for::<QuarterCar>(
+        "In Model Exchange the four continuous states are x_s, v_s, x_u, v_u (no event \
+indicators); in Co-Simulation fmi2DoStep integrates them with classical RK4 on internal steps of at \
+most h_sub, split at the bump's edges.",
+        "Outputs s_rel, v_rel depend on the states only (no direct feedthrough to the damper); a_s, \
+a_u and the tyre loads are direct feedthrough of the inputs f and x_i.",
+        VEHICLE_MD,
+    )
 }
 
 /// documentation/index.html: the model documentation (docs/model.md: the paper, the equations,
 /// the decisions, the sign convention), the variable table and the capabilities.
 pub fn render_html() -> String {
+    render_html_for::<Damper>(
+        "In Model Exchange <code>energy</code> is the continuous state (der(energy) = lossPower) and the
+valve a discrete state with two event indicators, v_rel - v_open and v_rel + v_open.",
+        "Outputs are direct feedthrough: after fmi2SetReal of the inputs, fmi2GetReal returns the outputs
+for those inputs at the same communication point.",
+        MODEL_MD,
+    )
+}
+
+/// documentation/index.html of model `M`: two paragraphs of HTML (`states`: its states and
+/// events, `outputs`: how its outputs depend on its inputs), the variable table, the
+/// capabilities and the Markdown document `doc`.
+pub fn render_html_for<M: Model>(states: &str, outputs: &str, doc: &str) -> String {
+    let info = M::INFO;
     let mut rows = String::new();
-    for r in variable_rows() {
+    for r in variable_rows_of(info) {
         rows.push_str("<tr>");
         for cell in r {
             rows.push_str(&format!("<td>{}</td>", html_escape(&cell)));
@@ -609,16 +679,14 @@ pub fn render_html() -> String {
     }
     format!(
         r#"<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>HydraulicDamper</title>
+<html lang="en"><head><meta charset="utf-8"><title>{id}</title>
 <style>body{{font-family:sans-serif;max-width:60em;margin:2em auto}}table{{border-collapse:collapse}}td,th{{border:1px solid #aaa;padding:2px 6px}}code{{background:#eee}}pre{{background:#f4f4f4;padding:0.5em}}</style>
 </head><body>
-<h1>HydraulicDamper {version}</h1>
+<h1>{id} {version}</h1>
 <p>{desc}. FMI 2.0 Co-Simulation and Model Exchange FMU (one binary), GUID <code>{guid}</code>.
-In Model Exchange <code>energy</code> is the continuous state (der(energy) = lossPower) and the
-valve a discrete state with two event indicators, v_rel - v_open and v_rel + v_open.</p>
+{states}</p>
 <p>Reference paper: <cite>{paper}</cite>. Author: {author}. {copyright}. License: {license}.</p>
-<p>Outputs are direct feedthrough: after fmi2SetReal of the inputs, fmi2GetReal returns the outputs
-for those inputs at the same communication point.</p>
+<p>{outputs}</p>
 <h2>Variables</h2>
 <p>Declared <code>min</code>/<code>max</code> are inclusive in FMI; where a parameter must be strictly
 greater than its <code>min</code>, its description says so.</p>
@@ -630,9 +698,10 @@ greater than its <code>min</code>, its description says so.</p>
 {model}
 </body></html>
 "#,
-        version = VERSION,
-        desc = html_escape(MODEL_DESCRIPTION),
-        guid = guid(),
+        id = info.model_identifier,
+        version = info.version,
+        desc = html_escape(info.description),
+        guid = fmi2::guid::<M>(),
         paper = html_escape(PAPER_TITLE),
         author = html_escape(AUTHOR),
         copyright = html_escape(COPYRIGHT),
@@ -643,8 +712,8 @@ greater than its <code>min</code>, its description says so.</p>
             .map(|(n, on)| format!("{n} = {on}"))
             .collect::<Vec<_>>()
             .join(", "),
-        order = MAX_DERIVATIVE_ORDER,
-        model = model_html(),
+        order = info.max_output_derivative_order,
+        model = markdown_html(doc),
     )
 }
 

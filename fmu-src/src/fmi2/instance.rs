@@ -526,6 +526,7 @@ impl<M: Model> Instance<M> {
                 }
             }
             me.time = start;
+            me.model.set_time(start);
             me.stop_time = stop;
             Ok(())
         }
@@ -1235,6 +1236,7 @@ impl<M: Model> Instance<M> {
                 return Err(Failure::error(format!("time = {t} must be finite")));
             }
             me.time = t;
+            me.model.set_time(t);
             Ok(Status::Ok)
         })
     }

@@ -80,6 +80,12 @@ pub trait Model: Copy + core::fmt::Debug + Send + 'static {
     fn describe_events(&self, time: f64) -> Vec<String>;
     fn acknowledge_events(&mut self);
 
+    /// The independent variable: called with the start time (fmi2SetupExperiment) and with
+    /// every fmi2SetTime (Model Exchange); a model whose equations depend on time itself (a
+    /// built-in excitation) keeps it and advances it in [`Model::step`]. The default ignores it.
+    #[inline(always)]
+    fn set_time(&mut self, _t: f64) {}
+
     // ---- Co-Simulation ---------------------------------------------------------------------------
 
     /// Stores the derivative of `order` (1..=max_input_derivative_order) of input `v`.

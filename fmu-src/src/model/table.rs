@@ -68,6 +68,8 @@ pub enum Range {
     UnitInterval,
     /// [min, ∞)
     AtLeast(f64),
+    /// [min, max]
+    Between(f64, f64),
 }
 
 impl Range {
@@ -78,6 +80,7 @@ impl Range {
                 Range::Positive => x > 0.0,
                 Range::UnitInterval => x > 0.0 && x <= 1.0,
                 Range::AtLeast(m) => x >= m,
+                Range::Between(a, b) => x >= a && x <= b,
             }
     }
     pub fn describe(self) -> String {
@@ -86,6 +89,7 @@ impl Range {
             Range::Positive => "(0, inf)".into(),
             Range::UnitInterval => "(0, 1]".into(),
             Range::AtLeast(m) => format!("[{m}, inf)"),
+            Range::Between(a, b) => format!("[{a}, {b}]"),
         }
     }
 }

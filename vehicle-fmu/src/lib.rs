@@ -1,0 +1,26 @@
+//! QuarterCarBody: an FMI 2.0 Co-Simulation and Model Exchange FMU of a quarter-car body and
+//! wheel (the paper's eq. 16) with the damper force as an input, the second model on the
+//! generic FMI layer of `hydraulic_damper` (no FMI code of its own: the 44 `fmi2*` functions
+//! come from [`hydraulic_damper::export_fmi2!`]).
+//!
+//! - [`variables`]: the variable table (value references, units, ranges, dependencies);
+//! - [`model`]: the quarter car as a [`hydraulic_damper::model::Model`];
+//! - [`exports`]: this cdylib's `fmi2*` symbols (feature `export`, on by default).
+//!
+//! Coupled to `HydraulicDamper.fmu` (s_rel, v_rel → damper → f), e.g. in the SSP package
+//! `ssp/QuarterCar.ssd` (README, "The vehicle FMU and the SSP package").
+
+#![deny(unsafe_code)]
+
+pub mod model;
+pub mod variables;
+
+pub use model::{Params, QuarterCar};
+
+#[cfg(feature = "export")]
+hydraulic_damper::export_fmi2!(exports, crate::model::QuarterCar);
+
+/// The GUID of the vehicle's FMI 2.0 FMU.
+pub fn guid() -> String {
+    hydraulic_damper::fmi2::guid::<QuarterCar>()
+}
