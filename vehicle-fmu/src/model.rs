@@ -9,7 +9,7 @@
 //!
 //! States (x_s, v_s, x_u, v_u), measured from static equilibrium. Model Exchange: the host
 //! integrates them. Co-Simulation: `fmi2DoStep` integrates them with classical RK4 on equal
-//! internal steps of at most `h_sub = 0.05/omega_max` (omega_max bounds the largest natural
+//! internal steps of at most `h_sub = 0.02/omega_max` (omega_max bounds the largest natural
 //! frequency), the sub-intervals split at the bump's edges (where the road's slope is infinite),
 //! with the inputs held (zero-order hold) or following their first derivatives
 //! (`fmi2SetRealInputDerivatives`, order 1) over the step.
@@ -53,12 +53,12 @@ impl Params {
         sine_f: 1.0,
     };
 
-    /// The largest internal RK4 step: 0.05/omega_max, omega_max^2 = max(2 k_s/m_s,
+    /// The largest internal RK4 step: 0.02/omega_max, omega_max^2 = max(2 k_s/m_s,
     /// (2 k_s + k_t)/m_u) (Gershgorin bound of M^-1 K). RK4's error per unit time is then
-    /// ~(omega h)^4/120 ≈ 5e-8 of the motion.
+    /// ~(omega h)^4/120 ≈ 1e-9 per unit of omega*t.
     pub fn h_sub(&self) -> f64 {
         let w2 = (2.0 * self.k_s / self.m_s).max((2.0 * self.k_s + self.k_t) / self.m_u);
-        0.05 / w2.sqrt()
+        0.02 / w2.sqrt()
     }
 
     pub fn f_static(&self) -> f64 {
@@ -138,6 +138,9 @@ impl Default for QuarterCar {
 /// The largest number of internal steps one fmi2DoStep may take (a step of ~1e5 s with the
 /// default parameters); longer steps are refused with a message.
 const MAX_SUBSTEPS: f64 = 1e9;
+
+/// The number of geometric refinements of the internal steps towards a kink of the road.
+const GRADING: usize = 14;
 
 fn is(v: &Variable, vr: Vr) -> bool {
     v.vr == vr as u32
@@ -391,12 +394,40 @@ impl Model for QuarterCar {
         }
         cuts[n] = t1;
         cuts[..=n].sort_by(f64::total_cmp);
+        let kinks = self.params.kinks();
+        let is_kink = |t: f64| kinks.contains(&t);
         let mut y = self.y;
         for w in cuts[..=n].windows(2) {
             let (a, b) = (w[0], w[1]);
-            if b > a {
-                let steps = ((b - a) / hs).ceil().max(1.0) as u64;
-                self.rk4(&mut y, a, b, steps, t0);
+            if b <= a {
+                continue;
+            }
+            // Next to a kink the road goes like sqrt(|t - kink|): sub-intervals graded
+            // geometrically towards it (hs*2^-j, j = 0..GRADING), so that RK4's error in the
+            // singular first interval is negligible; uniform steps <= hs in between.
+            let mut pts = [0.0f64; 2 * GRADING + 4];
+            let mut m = 0;
+            pts[m] = a;
+            m += 1;
+            for j in (0..=GRADING).rev() {
+                let d = hs * 0.5f64.powi(j as i32);
+                if is_kink(a) && a + d < b {
+                    pts[m] = a + d;
+                    m += 1;
+                }
+                if is_kink(b) && b - d > a {
+                    pts[m] = b - d;
+                    m += 1;
+                }
+            }
+            pts[m] = b;
+            m += 1;
+            pts[..m].sort_by(f64::total_cmp);
+            for q in pts[..m].windows(2) {
+                if q[1] > q[0] {
+                    let steps = ((q[1] - q[0]) / hs).ceil().max(1.0) as u64;
+                    self.rk4(&mut y, q[0], q[1], steps, t0);
+                }
             }
         }
         let (f, x_i) = (self.f + self.df * h, self.x_i + self.dxi * h);

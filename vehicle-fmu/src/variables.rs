@@ -178,7 +178,7 @@ pub const VARIABLES: &[Variable] = &[
     param(SineX, "sine_X", "m", D.sine_x, Range::Finite, "Amplitude of the sine road (road = 2)"),
     param(SineF, "sine_f", "Hz", D.sine_f, Range::Positive, "Frequency of the sine road (road = 2) (> 0; the declared min 0 is excluded)"),
     calculated(FStatic, "F_static", "N", "Static tyre load (m_s + m_u)*g"),
-    calculated(HSub, "h_sub", "s", "Largest internal step of the Co-Simulation integrator (classical RK4): 0.05/omega_max with omega_max^2 = max(2*k_s/m_s, (2*k_s + k_t)/m_u) >= the largest squared natural frequency (Gershgorin)"),
+    calculated(HSub, "h_sub", "s", "Largest internal step of the Co-Simulation integrator (classical RK4): 0.02/omega_max with omega_max^2 = max(2*k_s/m_s, (2*k_s + k_t)/m_u) >= the largest squared natural frequency (Gershgorin)"),
 ];
 
 const MAX_VR: usize = Vr::HSub as usize;
