@@ -55,16 +55,20 @@ def main(argv=None):
             d = st.variant(pathlib.Path(tmp) / "v", damper_ssv=ssv)
             t, b, _, _ = st.run_libcosim(d, SMALL)
             ref = st.peaks(b["x_s"], b["v_s"], b["x_u"])
-            marks, good, bad = [], None, None
+            marks, good, bad, bounded, diverged = [], None, None, None, None
             for h in GRID:
                 ok, err = judge(d, h, ref)
+                if math.isfinite(err):
+                    bounded = h
+                elif diverged is None:
+                    diverged = h
                 marks.append(f"{h * 1e3:g} ms: " + (f"{err:.1e}" if math.isfinite(err) else "diverged"))
                 if ok and bad is None:
                     good = h
                 elif not ok and bad is None:
                     bad = h
             if good is None:
-                rows.append((label, "< 0.1 ms", "-", "; ".join(marks)))
+                rows.append((label, "< 0.1 ms", "-", "-", "; ".join(marks)))
                 continue
             lo, hi = good, bad
             if hi is not None:
@@ -73,13 +77,15 @@ def main(argv=None):
                     ok, _ = judge(d, mid, ref)
                     lo, hi = (mid, hi) if ok else (lo, mid)
             _, err = judge(d, lo, ref)
+            unbounded = f"{diverged * 1e3:g} ms" if diverged else f"none up to {GRID[-1] * 1e3:g} ms"
             rows.append((label, f"{lo * 1e3:.3g} ms", f"{err:.1e}" if hi is not None else "-",
-                         "; ".join(marks)))
+                         unbounded, "; ".join(marks)))
             grids.append(label)
             print(rows[-1], flush=True)
-    table = ["| damper (parameter set) | largest stable step | peak error there | error at each step of the grid (diverged: unbounded) |",
-             "|---|---|---|---|"]
-    table += [f"| {a} | {b} | {c} | {g} |" for a, b, c, g in rows]
+    table = ["| damper (parameter set) | largest stable step | peak error there | first unbounded step of the grid "
+             "| error at each step of the grid (diverged: unbounded) |",
+             "|---|---|---|---|---|"]
+    table += [f"| {a} | {b} | {c} | {u} | {g} |" for a, b, c, u, g in rows]
     text = f"""# Largest stable explicit communication step of the two-FMU quarter car
 
 Written by `.venv/bin/python scripts/ssp_step_limits.py` ({time.perf_counter() - wall:.0f} s on

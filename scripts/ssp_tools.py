@@ -25,7 +25,8 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SSP = ROOT / "target" / "ssp" / "QuarterCar.ssp"
 VEHICLE_FMU = ROOT / "target" / "fmu" / "QuarterCarBody.fmu"
-SOURCES = ("fmu-src", "vehicle-fmu", "modelDescription", "build-fmu", "ssp", "presets", "Cargo.toml", "Cargo.lock")
+SOURCES = ("fmu-src", "vehicle-fmu", "modelDescription", "build-fmu", "ssp", "presets", "docs/vehicle.md",
+           "docs/model.md", "Cargo.toml", "Cargo.lock")
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon"}
 
@@ -92,7 +93,8 @@ BODY_OUT = ("x_s", "v_s", "x_u", "s_rel", "v_rel", "a_s", "F_tyre_dyn", "x_road"
 
 def run_libcosim(directory: pathlib.Path, step: float, t_end: float = 3.0):
     """Fixed-step run of an unpacked package in libcosim (``CosimExecution.from_ssp_file``).
-    Returns (t, {body output: array}, {damper output: array}) after each step."""
+    Returns (t, {body output: array}, {damper output: array}, {component: {name: vr}}) after
+    each step; a run that fails or leaves |x_s| < 10 m stops there (shorter arrays)."""
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 
     log_output_level(CosimLogLevel.ERROR)
