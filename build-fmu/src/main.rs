@@ -34,8 +34,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use hydraulic_damper::variables::MODEL_IDENTIFIER;
-use quarter_car_body::variables::MODEL_IDENTIFIER as VEHICLE_IDENTIFIER;
 use platforms::{Platform, Toolchain};
+use quarter_car_body::variables::MODEL_IDENTIFIER as VEHICLE_IDENTIFIER;
 
 fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -519,7 +519,8 @@ fn build_vehicle(
         vec![("modelDescription.xml".into(), xml.into_bytes())];
     for (folder, suffix, files) in &fmi2 {
         let bytes = if files.len() > 1 {
-            let universal = bin_dir.join(format!("{folder}-universal-{VEHICLE_IDENTIFIER}{suffix}"));
+            let universal =
+                bin_dir.join(format!("{folder}-universal-{VEHICLE_IDENTIFIER}{suffix}"));
             lipo(files, &universal)?;
             fs::read(&universal)
         } else {
@@ -547,7 +548,10 @@ fn write_ssp(root: &Path, damper: &Path, vehicle: &Path, out: &Path) -> Result<(
         read(&root.join("ssp").join("QuarterCar.ssd"))?,
     )];
     entries.push((format!("resources/{MODEL_IDENTIFIER}.fmu"), read(damper)?));
-    entries.push((format!("resources/{VEHICLE_IDENTIFIER}.fmu"), read(vehicle)?));
+    entries.push((
+        format!("resources/{VEHICLE_IDENTIFIER}.fmu"),
+        read(vehicle)?,
+    ));
     for dir in ["ssp", "presets"] {
         let mut names: Vec<PathBuf> = fs::read_dir(root.join(dir))
             .map_err(|e| format!("cannot list {dir}/: {e}"))?

@@ -11,7 +11,7 @@ use hydraulic_damper::model::table::{
 };
 use hydraulic_damper::model::Model;
 #[cfg(test)]
-use hydraulic_damper::variables::{INFO, MAX_DERIVATIVE_ORDER, VARIABLES};
+use hydraulic_damper::variables::{INFO, VARIABLES};
 use hydraulic_damper::Damper;
 use quarter_car_body::QuarterCar;
 
@@ -885,7 +885,7 @@ mod tests {
 
     #[test]
     fn every_calculated_output_is_an_initial_unknown() {
-        let ms = model_structure();
+        let ms = model_structure(&INFO);
         for u in &ms.outputs.unknowns {
             let v = &VARIABLES[u.index - 1];
             if initial_of(v) != Some("calculated") {
@@ -901,6 +901,47 @@ mod tests {
                 .unknowns
                 .iter()
                 .any(|i| i.index == u.index));
+        }
+    }
+
+    #[test]
+    fn vehicle_xml_has_its_variables_states_in_order_and_its_own_identifier() {
+        use quarter_car_body::variables as qv;
+        let xml = render_vehicle_xml().unwrap();
+        assert!(xml.contains("modelIdentifier=\"QuarterCarBody\""));
+        assert!(xml.contains(&format!("guid=\"{}\"", quarter_car_body::guid())));
+        for v in qv::VARIABLES {
+            let needle = format!("name=\"{}\" valueReference=\"{}\"", v.name, v.vr());
+            assert!(xml.contains(&needle), "missing {needle}");
+        }
+        // <Derivatives> in the order of the states, each naming its state.
+        let info = &qv::INFO;
+        let ms = model_structure(info);
+        let states: Vec<u32> = ms
+            .derivatives
+            .unknowns
+            .iter()
+            .map(|u| info.variables[u.index - 1].derivative_of.unwrap())
+            .collect();
+        let want: Vec<u32> = info.states.iter().map(|(vr, _)| *vr).collect();
+        assert_eq!(states, want);
+        assert!(xml.contains("numberOfEventIndicators=\"0\""));
+        assert!(xml.contains("maxOutputDerivativeOrder=\"0\""));
+        // the road's declared range
+        assert!(xml.contains("min=\"0\" max=\"2\" start=\"0\""));
+        let html = render_vehicle_html();
+        assert!(html.contains("<h1>QuarterCarBody "));
+        assert!(html.contains("<title>QuarterCarBody</title>"));
+        assert!(!html.contains("relief valve"));
+    }
+
+    #[test]
+    fn every_vehicle_unit_is_defined() {
+        use quarter_car_body::variables as qv;
+        for v in qv::VARIABLES {
+            if let Some(u) = v.unit {
+                assert!(qv::UNITS.iter().any(|d| d.name == u), "{} uses {u}", v.name);
+            }
         }
     }
 }

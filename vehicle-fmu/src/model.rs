@@ -171,9 +171,7 @@ fn linear(p: &Params, vr: u32) -> ([f64; 4], f64, f64) {
         x if x == Vr::VRel as u32 => ([0.0, 1.0, 0.0, -1.0], 0.0, 0.0),
         x if x == Vr::AS as u32 => ([-ks / ms, 0.0, ks / ms, 0.0], -1.0 / ms, 0.0),
         x if x == Vr::AU as u32 => ([ks / mu, 0.0, -(ks + kt) / mu, 0.0], 1.0 / mu, kt / mu),
-        x if x == Vr::FTyreDyn as u32 || x == Vr::FTyre as u32 => {
-            ([0.0, 0.0, -kt, 0.0], 0.0, kt)
-        }
+        x if x == Vr::FTyreDyn as u32 || x == Vr::FTyre as u32 => ([0.0, 0.0, -kt, 0.0], 0.0, kt),
         x if x == Vr::XRoad as u32 => ([0.0; 4], 0.0, 1.0),
         x if x == Vr::XS as u32 => ([1.0, 0.0, 0.0, 0.0], 0.0, 0.0),
         x if x == Vr::VS as u32 || x == Vr::DerXS as u32 => ([0.0, 1.0, 0.0, 0.0], 0.0, 0.0),
@@ -233,7 +231,12 @@ impl QuarterCar {
             )
         };
         let axpy = |y: &[f64; 4], k: &[f64; 4], s: f64| {
-            [y[0] + s * k[0], y[1] + s * k[1], y[2] + s * k[2], y[3] + s * k[3]]
+            [
+                y[0] + s * k[0],
+                y[1] + s * k[1],
+                y[2] + s * k[2],
+                y[3] + s * k[3],
+            ]
         };
         for i in 0..n {
             let t = a + h * i as f64;

@@ -78,7 +78,12 @@ const fn output(
 }
 
 /// A continuous state (an output with start 0: static equilibrium).
-const fn state(vr: Vr, name: &'static str, unit: &'static str, description: &'static str) -> Variable {
+const fn state(
+    vr: Vr,
+    name: &'static str,
+    unit: &'static str,
+    description: &'static str,
+) -> Variable {
     Variable {
         start: Some(Start::Real(0.0)),
         ..output(vr, name, unit, &[], description)
@@ -115,10 +120,22 @@ const fn param(
     }
 }
 
-const fn calculated(vr: Vr, name: &'static str, unit: &'static str, description: &'static str) -> Variable {
+const fn calculated(
+    vr: Vr,
+    name: &'static str,
+    unit: &'static str,
+    description: &'static str,
+) -> Variable {
     Variable {
         variability: Variability::Fixed,
-        ..var(vr, name, Causality::CalculatedParameter, unit, &[], description)
+        ..var(
+            vr,
+            name,
+            Causality::CalculatedParameter,
+            unit,
+            &[],
+            description,
+        )
     }
 }
 
@@ -187,14 +204,54 @@ const MAX_VR: usize = Vr::HSub as usize;
 const INDEX: [u8; MAX_VR + 1] = build_index::<{ MAX_VR + 1 }>(VARIABLES);
 
 pub const UNITS: &[Unit] = &[
-    Unit { name: "Hz", kg: 0, m: 0, s: -1 },
-    Unit { name: "N", kg: 1, m: 1, s: -2 },
-    Unit { name: "N/m", kg: 1, m: 0, s: -2 },
-    Unit { name: "kg", kg: 1, m: 0, s: 0 },
-    Unit { name: "m", kg: 0, m: 1, s: 0 },
-    Unit { name: "m/s", kg: 0, m: 1, s: -1 },
-    Unit { name: "m/s2", kg: 0, m: 1, s: -2 },
-    Unit { name: "s", kg: 0, m: 0, s: 1 },
+    Unit {
+        name: "Hz",
+        kg: 0,
+        m: 0,
+        s: -1,
+    },
+    Unit {
+        name: "N",
+        kg: 1,
+        m: 1,
+        s: -2,
+    },
+    Unit {
+        name: "N/m",
+        kg: 1,
+        m: 0,
+        s: -2,
+    },
+    Unit {
+        name: "kg",
+        kg: 1,
+        m: 0,
+        s: 0,
+    },
+    Unit {
+        name: "m",
+        kg: 0,
+        m: 1,
+        s: 0,
+    },
+    Unit {
+        name: "m/s",
+        kg: 0,
+        m: 1,
+        s: -1,
+    },
+    Unit {
+        name: "m/s2",
+        kg: 0,
+        m: 1,
+        s: -2,
+    },
+    Unit {
+        name: "s",
+        kg: 0,
+        m: 0,
+        s: 1,
+    },
 ];
 
 pub const MODEL_IDENTIFIER: &str = "QuarterCarBody";
@@ -203,12 +260,7 @@ pub const MODEL_DESCRIPTION: &str =
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
 /// Nominal values of the states (x_s, v_s, x_u, v_u): typical ride amplitudes.
-pub const NOMINALS: &[(u32, f64)] = &[
-    (S_XS, 0.01),
-    (S_VS, 0.1),
-    (S_XU, 0.01),
-    (S_VU, 0.1),
-];
+pub const NOMINALS: &[(u32, f64)] = &[(S_XS, 0.01), (S_VS, 0.1), (S_XU, 0.01), (S_VU, 0.1)];
 
 /// Everything static about the quarter-car model.
 pub static INFO: ModelInfo = ModelInfo {
