@@ -23,7 +23,7 @@
 //! Without `--features` it then builds the second model, the quarter-car body (crate
 //! `quarter-car-body`, `vehicle-fmu/`), for the same platforms into
 //! `<out dir>/QuarterCarBody.fmu` (FMI 2.0 CS + ME), and zips the SSP package
-//! `target/ssp/QuarterCar.ssp`: `SystemStructure.ssd` (from `ssp/QuarterCar.ssd`), and under
+//! `target/ssp/QuarterCar.ssp` (with `--out`: `<out dir>/QuarterCar.ssp`): `SystemStructure.ssd` (from `ssp/QuarterCar.ssd`), and under
 //! `resources/` both FMUs, the parameter sets `ssp/*.ssv` and the damper presets `presets/*.ssv`.
 
 mod platforms;
@@ -469,7 +469,12 @@ fn run() -> Result<PathBuf, String> {
         let vehicle = out.with_file_name(format!("{VEHICLE_IDENTIFIER}.fmu"));
         build_vehicle(&opts.platforms, &root, &target, &bin_dir, &vehicle)?;
         println!("wrote {}", vehicle.display());
-        let ssp = target.join("ssp").join("QuarterCar.ssp");
+        // target/ssp/ by default; beside the FMUs when --out names another place.
+        let ssp = if out == target.join("fmu").join(format!("{MODEL_IDENTIFIER}.fmu")) {
+            target.join("ssp").join("QuarterCar.ssp")
+        } else {
+            out.with_file_name("QuarterCar.ssp")
+        };
         write_ssp(&root, &out, &vehicle, &ssp)?;
         println!("wrote {}", ssp.display());
     }
@@ -486,6 +491,13 @@ fn build_vehicle(
 ) -> Result<(), String> {
     let mut fmi2: Vec<(&'static str, &'static str, Vec<PathBuf>)> = Vec::new();
     for p in platforms {
+        let Some(folder) = p.fmi2 else {
+            eprintln!(
+                "build-fmu: {} has no FMI 2.0 folder; no {VEHICLE_IDENTIFIER} binary for it",
+                p.name
+            );
+            continue;
+        };
         let lib = build_crate(VEHICLE, p, root, target, None)?;
         let bytes = fs::read(&lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
         // Guard against a build with the damper's `export` feature unified in: its fmi3*
@@ -496,13 +508,6 @@ fn build_vehicle(
                 lib.display()
             ));
         }
-        let Some(folder) = p.fmi2 else {
-            eprintln!(
-                "build-fmu: {} has no FMI 2.0 folder; no {VEHICLE_IDENTIFIER} binary for it",
-                p.name
-            );
-            continue;
-        };
         let dir = bin_dir.join(p.fmi3);
         fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
         let kept = dir.join(format!("{VEHICLE_IDENTIFIER}{}", p.suffix));
