@@ -24,8 +24,9 @@ pub mod prelude {
     pub use super::super::machine::{Func, Kind, Status};
     pub use super::super::uri;
     pub use super::{
-        from_handle, no_instance, null_arg, panic_text, slice, slice_mut, text, to_handle,
-        with_instance, CLogger,
+        do_step_guarded, from_handle, get_real_guarded, no_instance, null_arg, panic_text,
+        set_real_guarded, slice, slice_mut, text, to_handle, with_instance, CLogger,
+        HOT_MAX_VALUES,
     };
     pub use fmi_sys::fmi2::*;
     pub use std::ffi::c_char;
@@ -118,6 +119,63 @@ pub unsafe fn with_instance<M: Model>(
             Status::Fatal as fmi2Status
         }
     }
+}
+
+/// Most values an exported hot path takes in one call (more go through the guarded path).
+pub const HOT_MAX_VALUES: usize = 8;
+
+/// The hot paths of fmi2GetReal, fmi2SetReal and fmi2DoStep run outside `catch_unwind`: each
+/// instance method they call (`Instance::try_*_hot`) is allocation-free and panic-free (float
+/// arithmetic, compares, `get`/`zip`, no indexing, no unwrap; see the no-panic check in
+/// `scripts/test.sh`), and answers `false` with nothing changed for anything it does not
+/// handle. Everything else, with its messages, runs in these guarded entries.
+///
+/// # Safety
+/// As the exported functions (`fmi2GetReal`).
+#[inline(never)]
+pub unsafe fn get_real_guarded<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    let f = Func::GetReal;
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance::<M>(c, f, |i| match (slice(vr, nvr), slice_mut(value, nvr)) {
+            (Some(v), Some(o)) => i.get_real(v, o),
+            (None, _) => null_arg(i, f, "vr[]", nvr),
+            (_, None) => null_arg(i, f, "value[]", nvr),
+        })
+    }
+}
+
+/// # Safety
+/// As the exported functions (`fmi2SetReal`).
+#[inline(never)]
+pub unsafe fn set_real_guarded<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    let f = Func::SetReal;
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance::<M>(c, f, |i| match (slice(vr, nvr), slice(value, nvr)) {
+            (Some(v), Some(x)) => i.set_real(v, x),
+            (None, _) => null_arg(i, f, "vr[]", nvr),
+            (_, None) => null_arg(i, f, "value[]", nvr),
+        })
+    }
+}
+
+/// # Safety
+/// As the exported functions (`fmi2DoStep`).
+#[inline(never)]
+pub unsafe fn do_step_guarded<M: Model>(c: fmi2Component, t: fmi2Real, h: fmi2Real) -> fmi2Status {
+    // SAFETY: per the contract.
+    unsafe { with_instance::<M>(c, Func::DoStep, |i| i.do_step(t, h)) }
 }
 
 /// A C array as a slice: `Some(&[])` for n = 0, `None` for NULL with n > 0 or an impossible n.
@@ -464,8 +522,32 @@ pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 // ---- getters and setters --------------------------------------------------------------------
 
 
-$crate::__fmi2_getter!(fmi2GetReal, Func::GetReal, fmi2Real, |i, vrs, out| i
-    .get_real(vrs, out));
+/// # Safety
+/// `c` must be NULL or a live component; `vr` and `value` NULL or `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    // The hot path (see `get_real_guarded`), then the guarded general path.
+    if !c.is_null() && !vr.is_null() && !value.is_null() && nvr <= HOT_MAX_VALUES {
+        // SAFETY: non-NULL, `nvr` elements, no concurrent call on `c` (the caller's contract).
+        let (i, v, o) = unsafe {
+            (
+                &mut *(c as *mut Instance<M>),
+                std::slice::from_raw_parts(vr, nvr),
+                std::slice::from_raw_parts_mut(value, nvr),
+            )
+        };
+        if i.try_get_real_hot(v, o) {
+            return fmi2Status_fmi2OK;
+        }
+    }
+    // SAFETY: per the contract.
+    unsafe { get_real_guarded::<M>(c, vr, nvr, value) }
+}
 $crate::__fmi2_getter!(
     fmi2GetInteger,
     Func::GetInteger,
@@ -495,8 +577,32 @@ $crate::__fmi2_getter!(
 );
 
 
-$crate::__fmi2_setter!(fmi2SetReal, Func::SetReal, fmi2Real, |i, vrs, vals| i
-    .set_real(vrs, vals));
+/// # Safety
+/// `c` must be NULL or a live component; `vr` and `value` NULL or `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    // The hot path (see `get_real_guarded`), then the guarded general path.
+    if !c.is_null() && !vr.is_null() && !value.is_null() && nvr <= HOT_MAX_VALUES {
+        // SAFETY: non-NULL, `nvr` elements, no concurrent call on `c` (the caller's contract).
+        let (i, v, x) = unsafe {
+            (
+                &mut *(c as *mut Instance<M>),
+                std::slice::from_raw_parts(vr, nvr),
+                std::slice::from_raw_parts(value, nvr),
+            )
+        };
+        if i.try_set_real_hot(v, x) {
+            return fmi2Status_fmi2OK;
+        }
+    }
+    // SAFETY: per the contract.
+    unsafe { set_real_guarded::<M>(c, vr, nvr, value) }
+}
 $crate::__fmi2_setter!(
     fmi2SetInteger,
     Func::SetInteger,
@@ -756,12 +862,17 @@ pub unsafe extern "C" fn fmi2DoStep(
     communicationStepSize: fmi2Real,
     _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
-    // SAFETY: per the contract.
-    unsafe {
-        with_instance::<M>(c, Func::DoStep, |i| {
-            i.do_step(currentCommunicationPoint, communicationStepSize)
-        })
+    let (t, h) = (currentCommunicationPoint, communicationStepSize);
+    // The hot path (see `get_real_guarded`), then the guarded general path.
+    if !c.is_null() {
+        // SAFETY: a live component, no concurrent call on it (the caller's contract).
+        let i = unsafe { &mut *(c as *mut Instance<M>) };
+        if i.try_do_step_hot(t, h) {
+            return fmi2Status_fmi2OK;
+        }
     }
+    // SAFETY: per the contract.
+    unsafe { do_step_guarded::<M>(c, t, h) }
 }
 
 /// # Safety

@@ -607,33 +607,51 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// No call logging and the state allows `func`: the hot paths may skip the general wrapper.
+    /// The log categories a hot path cannot serve (it makes no messages): the calls, and the
+    /// model's events (its first category) if it has categories.
+    #[inline(always)]
+    fn hot_log_mask() -> u32 {
+        let events = if M::INFO.log_categories.is_empty() {
+            0
+        } else {
+            Category::Model(0).bit::<M>()
+        };
+        Category::Calls.bit::<M>() | events
+    }
+
+    /// Neither calls nor events logged, and a state after initialization: the hot paths may
+    /// skip the general wrapper (and have no message to make: an event is only acknowledged).
     #[inline(always)]
     fn fast(&self) -> bool {
         // FAST_MODES are states after initialization in which both standards allow setting
         // continuous inputs and getting outputs; anything else takes the general path, which
         // checks the calling sequence of the instance's standard.
-        self.log_mask & Category::Calls.bit::<M>() == 0 && self.mode.bit() & FAST_MODES != 0
+        self.log_mask & Self::hot_log_mask() == 0 && self.mode.bit() & FAST_MODES != 0
     }
 
-    /// fmi2GetReal: the hot path reads the model's cached outputs; anything else (inputs,
-    /// parameters, outputs computed on request, errors) takes the general path.
+    /// The hot path of fmi2GetReal: the model's cached outputs, no call logging, after
+    /// initialization. `false` sends the call to the general path (inputs, parameters, outputs
+    /// computed on request, errors with their messages). Allocation-free and panic-free: the C
+    /// entry point calls it outside its panic guard.
+    #[inline(always)]
+    pub fn try_get_real_hot(&mut self, vrs: &[u32], out: &mut [f64]) -> bool {
+        if !self.fast() {
+            return false;
+        }
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            match self.model.cached_real(vr) {
+                Some(x) => *o = x,
+                None => return false,
+            }
+        }
+        true
+    }
+
+    /// fmi2GetReal: the hot path, or the general path.
     #[inline]
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
-        if self.fast() && vrs.len() <= out.len() {
-            let mut all = true;
-            for (o, &vr) in out.iter_mut().zip(vrs) {
-                match self.model.cached_real(vr) {
-                    Some(x) => *o = x,
-                    None => {
-                        all = false;
-                        break;
-                    }
-                }
-            }
-            if all {
-                return Status::Ok;
-            }
+        if vrs.len() <= out.len() && self.try_get_real_hot(vrs, out) {
+            return Status::Ok;
         }
         self.get_real_general(vrs, out)
     }
@@ -800,39 +818,48 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// The hot path of fmi2SetReal: continuous inputs only, after initialization. `false` sends
-    /// the call to the general path (other variables or states, or a value to reject with its
-    /// message).
-    #[inline]
-    fn set_inputs_fast(&mut self, vrs: &[u32], vals: &[f64]) -> bool {
-        if vrs.len() > MAX_INPUTS {
+    /// The hot path of fmi2SetReal: continuous inputs only, no call logging, after
+    /// initialization. `false` sends the call to the general path (other variables or states,
+    /// or a value to refuse with its message); nothing has changed then. Allocation-free and
+    /// panic-free: the C entry point calls it outside its panic guard.
+    #[inline(always)]
+    pub fn try_set_real_hot(&mut self, vrs: &[u32], vals: &[f64]) -> bool {
+        if !self.fast() || vrs.len() > MAX_INPUTS {
             return false;
         }
         // The model validates the values (finite, in its domain) in `try_set_inputs`.
-        let mut x = self.model.inputs();
-        for (&vr, &v) in vrs.iter().zip(vals) {
-            // Each value: a repeated reference must not hide a NaN behind a later valid value.
-            if !v.is_finite() {
-                return false;
+        let mut x = [0.0; MAX_INPUTS];
+        if vrs == M::INPUTS {
+            // Every input in the table's order (the usual call): no mapping.
+            for (slot, &v) in x.iter_mut().zip(vals) {
+                *slot = v;
             }
-            match M::input_index(vr) {
-                Some(i) => x[i] = v,
-                None => return false,
+        } else {
+            x = self.model.inputs();
+            for (&vr, &v) in vrs.iter().zip(vals) {
+                // Each value: a repeated reference must not hide a NaN behind a later valid
+                // value.
+                if !v.is_finite() {
+                    return false;
+                }
+                match M::input_index(vr).and_then(|i| x.get_mut(i)) {
+                    Some(slot) => *slot = v,
+                    None => return false,
+                }
             }
         }
         if !self.model.try_set_inputs(&x) {
             return false;
         }
-        self.report_events();
+        // Events are not logged here (`fast`): only acknowledged.
+        self.model.acknowledge_events();
         true
     }
 
-    /// fmi2SetReal: the hot path sets the continuous inputs after initialization; anything
-    /// else (other variables, states before initialization, values to refuse with a message)
-    /// takes the general path.
+    /// fmi2SetReal: the hot path, or the general path.
     #[inline]
     pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Status {
-        if self.fast() && self.set_inputs_fast(vrs, vals) {
+        if vrs.len() <= vals.len() && self.try_set_real_hot(vrs, vals) {
             return Status::Ok;
         }
         self.set_real_general(vrs, vals)
@@ -1090,23 +1117,40 @@ impl<M: Model> Instance<M> {
         })
     }
 
-    /// fmi2DoStep: plain compares on the hot path (the importer's time equals the FMU's, the
-    /// model steps without input derivatives); the messages are made only on failure.
+    /// The hot path of fmi2DoStep: FMI 2.0 Co-Simulation between steps, no call logging, the
+    /// importer's time equal to the FMU's, no stop time, and a model that steps without work to
+    /// report (held inputs). `false` sends the call to the general path, which makes the
+    /// messages; nothing has changed then. Allocation-free and panic-free: the C entry point
+    /// calls it outside its panic guard.
+    #[inline(always)]
+    pub fn try_do_step_hot(&mut self, t: f64, h: f64) -> bool {
+        // FMI 3.0 steps through its own entry point.
+        if !(self.mode == Mode::StepComplete
+            && self.log_mask & Self::hot_log_mask() == 0
+            && self.std == Standard::Fmi2)
+        {
+            return false;
+        }
+        let end = t + h;
+        if t == self.time
+            && h >= 0.0
+            && end.is_finite()
+            && self.stop_time.is_none()
+            && self.model.try_step_held(h)
+        {
+            self.time = end;
+            // Events are not logged here: only acknowledged.
+            self.model.acknowledge_events();
+            return true;
+        }
+        false
+    }
+
+    /// fmi2DoStep: the hot path, or the general path.
     #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        // FMI 2.0 Co-Simulation between steps (FMI 3.0 steps through its own entry point).
-        if self.fast() && self.mode == Mode::StepComplete && self.std == Standard::Fmi2 {
-            let end = t + h;
-            if t == self.time
-                && h >= 0.0
-                && end.is_finite()
-                && self.stop_time.is_none()
-                && self.model.step(h).is_ok()
-            {
-                self.time = end;
-                self.report_events();
-                return Status::Ok;
-            }
+        if self.try_do_step_hot(t, h) {
+            return Status::Ok;
         }
         self.do_step_general(t, h)
     }

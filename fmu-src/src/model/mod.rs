@@ -86,6 +86,12 @@ pub trait Model: Copy + core::fmt::Debug + Send + 'static {
     fn set_input_derivative(&mut self, v: &Variable, order: i32, x: f64);
     /// Advances the continuous states over `h` with the inputs held or following their derivatives.
     fn step(&mut self, h: f64) -> Result<(), String>;
+    /// The cheap case of [`Model::step`], for the FMI layer's hot path: steps and returns `true`
+    /// when that needs no work beyond a few operations (typically held inputs); returns `false`
+    /// with nothing changed otherwise (then the layer calls `step`). Must not allocate or panic.
+    fn try_step_held(&mut self, _h: f64) -> bool {
+        false
+    }
     /// The derivative of `order` of output `v` (Co-Simulation output derivatives).
     fn output_derivative(&mut self, v: &Variable, order: i32) -> Result<f64, String>;
     /// ∂(unknown)/∂(known): `unknown` an output or state derivative, `known` an input or state.

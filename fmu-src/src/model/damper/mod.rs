@@ -612,17 +612,27 @@ impl Model for Damper {
 
     #[inline]
     fn step(&mut self, h: f64) -> Result<(), String> {
+        if self.try_step_held(h) {
+            return Ok(());
+        }
+        self.step_general(h)
+    }
+
+    #[inline]
+    fn try_step_held(&mut self, h: f64) -> bool {
         if let Some(hot) = &self.hot {
-            if self.ds == [0.0; 2] && self.dv == [0.0; 2] {
+            // No input derivatives (all four ±0), in one compare.
+            let bits = self.ds[0].to_bits() | self.ds[1].to_bits();
+            if (bits | self.dv[0].to_bits() | self.dv[1].to_bits()) << 1 == 0 {
                 // Held inputs (zero-order hold): the outputs stay; energy advances.
                 let e = self.energy + hot.loss * h;
                 if e.is_finite() {
                     self.energy = e;
-                    return Ok(());
+                    return true;
                 }
             }
         }
-        self.step_general(h)
+        false
     }
 
     fn output_derivative(&mut self, v: &Variable, _order: i32) -> Result<f64, String> {

@@ -1,0 +1,107 @@
+"""The hot paths of fmi2SetReal, fmi2GetReal and fmi2DoStep run outside the FFI panic guard.
+
+fmu-src/src/fmi2/ffi.rs: each of these three entry points first tries the instance's
+`try_*_hot` method without `catch_unwind` (no call logging, after initialization, the usual
+call), and otherwise calls its guarded general entry (`*_guarded`, which catches panics and makes
+the messages). That is sound only if the hot code cannot panic or allocate: no bounds check, no
+unwrap, no formatting, no call into code that might. This test reads the machine code of the FMU's
+linux64 binary (objdump, readelf, nm from binutils, installed with gcc) and checks that the three
+entry points call nothing but
+- `pow` (libm, the gas column),
+- their own guarded entry (`get_real_guarded`, `set_real_guarded`, `do_step_guarded`),
+- `core::panicking::panic_cannot_unwind` (the abort pad rustc adds to every `extern "C"`
+  function: reached only if a callee unwinds, which the guarded entries never let happen).
+A panicking operation on the hot path (an indexing bounds check, an `unwrap`, an overflow check,
+a `format!`) shows up as a call to `core::panicking::*`, `alloc::*` or similar and fails the test.
+
+Run: .venv/bin/pytest tests/python/test_hot_paths.py
+"""
+
+import platform
+import re
+import shutil
+import subprocess
+import zipfile
+
+import pytest
+
+pytestmark = pytest.mark.skipif(
+    platform.system() != "Linux" or platform.machine() != "x86_64",
+    reason="reads the x86-64 machine code of the linux64 binary",
+)
+
+HOT = {
+    "fmi2SetReal": "set_real_guarded",
+    "fmi2GetReal": "get_real_guarded",
+    "fmi2DoStep": "do_step_guarded",
+}
+ALLOWED = re.compile(r"^pow(@|$)|panic_cannot_unwind|(get_real|set_real|do_step)_guarded")
+
+
+def _tool(name):
+    path = shutil.which(name)
+    assert path, f"{name} (binutils) is needed: apt install binutils"
+    return path
+
+
+def _run(*args):
+    return subprocess.run(args, check=True, capture_output=True, text=True).stdout
+
+
+@pytest.fixture(scope="module")
+def linux64_so(hd_fmu_path, tmp_path_factory):
+    out = tmp_path_factory.mktemp("hot") / "HydraulicDamper.so"
+    with zipfile.ZipFile(hd_fmu_path) as z:
+        out.write_bytes(z.read("binaries/linux64/HydraulicDamper.so"))
+    return out
+
+
+def call_targets(so, function, prefix=False):
+    """The names of everything `function` (or the first symbol starting with it) calls: direct
+    calls and calls through the GOT."""
+    symbols = {}
+    for line in _run(_tool("nm"), "--defined-only", str(so)).splitlines():
+        parts = line.split()
+        if len(parts) == 3:
+            symbols[int(parts[0], 16)] = parts[2]
+    slots = {}
+    for line in _run(_tool("readelf"), "-rW", str(so)).splitlines():
+        parts = line.split()
+        if len(parts) >= 4 and re.fullmatch(r"[0-9a-f]{8,16}", parts[0]):
+            if parts[2].endswith("RELATIVE"):
+                slots[int(parts[0], 16)] = symbols.get(int(parts[3], 16), f"?{parts[3]}")
+            elif len(parts) >= 5:
+                slots[int(parts[0], 16)] = parts[4]
+    text = _run(_tool("objdump"), "-d", "--no-show-raw-insn", str(so))
+    name = re.escape(function) + (r"[^>]*" if prefix else "")
+    m = re.search(rf"^[0-9a-f]+ <{name}>:\n(.*?)(?:\n\n|\Z)", text, re.S | re.M)
+    assert m, f"{function} not found in the disassembly of {so}"
+    targets = []
+    for line in m.group(1).splitlines():
+        if "\tcall" not in line:
+            continue
+        direct = re.search(r"call\s+[0-9a-f]+ <([^>]+)>", line)
+        via_got = re.search(r"call\s+\*0x[0-9a-f]+\(%rip\)\s+# ([0-9a-f]+)", line)
+        if direct:
+            targets.append(direct.group(1))
+        elif via_got:
+            targets.append(slots.get(int(via_got.group(1), 16), f"?slot {via_got.group(1)}"))
+        else:
+            targets.append(f"indirect: {line.strip()}")
+    return targets
+
+
+@pytest.mark.parametrize("function", sorted(HOT))
+def test_hot_entry_point_calls_only_pow_and_its_guarded_path(linux64_so, function):
+    targets = call_targets(linux64_so, function)
+    guarded = [t for t in targets if HOT[function] in t]
+    assert guarded, f"{function} never falls back to {HOT[function]}: {targets}"
+    others = sorted({t for t in targets if not ALLOWED.search(t)})
+    assert not others, f"{function}'s hot path calls code that may panic or allocate: {others}"
+
+
+def test_the_check_sees_a_panicking_call(linux64_so):
+    """The check is not vacuous: the guarded general path itself calls the panic machinery
+    (catch_unwind's payload handling, formatting of messages)."""
+    targets = call_targets(linux64_so, "_ZN16hydraulic_damper4fmi23ffi16get_real_guarded", prefix=True)
+    assert any(not ALLOWED.search(t) for t in targets), targets
