@@ -1,7 +1,8 @@
 /* The FMI step benchmark of issue 9: one process, one run, the same loop of inputs.
  *
  *   bare   the damper force f = f_gas + f_damp in C, with the same operations as the FMU
- *          (one pow() for the gas column, the paper's relief cap), nothing else;
+ *          (one pow() for the gas column, the relief cap in the form the FMU uses by default:
+ *          its reliefSplit is read at start), nothing else;
  *   cs     fmi2SetReal(s_rel, v_rel) + fmi2DoStep + fmi2GetReal(f) through the C ABI of the
  *          shipped binary (dlopen), a Co-Simulation instance, logging off;
  *   me     what a Model Exchange host calls per integrator stage: fmi2SetTime,
@@ -35,9 +36,9 @@ static void logger(fmi2ComponentEnvironment e, fmi2String n, fmi2Status s, fmi2S
 }
 
 /* The default parameters of the FMU and the derived values of eqs. (3), (9), (10), (15). */
-typedef struct { double v0, ar, p0, gamma, c, alpha, lim; } P;
+typedef struct { double v0, ar, p0, gamma, c, alpha, lim, q_open, cap; } P;
 
-static P params(void) {
+static P params(int split) {
     double rho = 797.18, cd1 = 0.7, ap = 2.513e-3, ar = 3.1416e-4, a1 = 3.1416e-6, n = 2.0;
     double lambda = (n * a1 / a1) * (n * a1 / a1) * (ar / ap) * (ar / ap);
     P p;
@@ -45,6 +46,10 @@ static P params(void) {
     p.c = rho / (2.0 * n * n * cd1 * cd1) * (ap / a1) * (ap / a1);
     p.alpha = ap + lambda * ar;
     p.lim = 1.0 * 16000.0 * 1.86e-3 / p.alpha;
+    /* An open valve, docs/model.md D7: the paper's eq. (11) caps the whole force alpha*p12;
+     * the split form caps only the piston's A_P*p12, the foot orifice keeps A_R*lambda*raw. */
+    p.q_open = split ? ar * lambda : 0.0;
+    p.cap = split ? ap * p.lim : p.alpha * p.lim;
     return p;
 }
 
@@ -53,7 +58,7 @@ __attribute__((noinline)) static double bare_f(const P *p, double s, double v) {
     double p30 = -(1.0 - ratio) * p->p0;
     double f_gas = -p30 * p->ar;
     double raw = p->c * v * fabs(v);
-    double f_damp = (p->c * v * v >= p->lim) ? p->alpha * p->lim * (v > 0 ? 1.0 : -1.0)
+    double f_damp = (p->c * v * v >= p->lim) ? p->q_open * raw + p->cap * (v > 0 ? 1.0 : -1.0)
                                              : p->alpha * raw;
     return f_gas + f_damp;
 }
@@ -80,6 +85,7 @@ int main(int argc, char **argv) {
     LOAD(fmi2EnterInitializationMode) LOAD(fmi2ExitInitializationMode) LOAD(fmi2SetReal)
     LOAD(fmi2GetReal) LOAD(fmi2DoStep) LOAD(fmi2SetTime) LOAD(fmi2GetDerivatives)
     LOAD(fmi2GetEventIndicators) LOAD(fmi2NewDiscreteStates) LOAD(fmi2EnterContinuousTimeMode)
+    LOAD(fmi2GetBoolean)
 
     unsigned long long x = 0x2545f4914f6cdd1dULL;
     for (int i = 0; i < N_INPUTS; i++) {
@@ -100,7 +106,10 @@ int main(int argc, char **argv) {
     fmi2EventInfo ei;
     if (fmi2NewDiscreteStates(me, &ei) || fmi2EnterContinuousTimeMode(me)) return 1;
 
-    P p = params();
+    const fmi2ValueReference split_vr[1] = {116}; /* reliefSplit */
+    fmi2Boolean split = 0;
+    if (fmi2GetBoolean(cs, split_vr, 1, &split)) { fprintf(stderr, "reliefSplit?\n"); return 1; }
+    P p = params(split != 0);
     const fmi2ValueReference in[2] = {1, 2}, fvr[1] = {10};
     if (argc > 3) { REPS = 1; ITERS = atoi(argv[3]); }
     double tb[41], tc[41], tm[41], sink = 0.0, t = 0.0, h = 1e-4, check = 0.0;

@@ -1,14 +1,16 @@
-"""The hot paths of fmi2SetReal, fmi2GetReal and fmi2DoStep run outside the FFI panic guard.
+"""The hot paths of the CS step and the ME stage calls run outside the FFI panic guard.
 
-fmu-src/src/fmi2/ffi.rs: each of these three entry points first tries the instance's
-`try_*_hot` method without `catch_unwind` (no call logging, after initialization, the usual
+fmu-src/src/fmi2/ffi.rs: fmi2SetReal, fmi2GetReal, fmi2DoStep (a Co-Simulation step) and
+fmi2SetTime, fmi2GetDerivatives, fmi2GetEventIndicators (a Model Exchange stage): each first
+tries the instance's `try_*_hot` method without `catch_unwind` (no call logging, after initialization, the usual
 call), and otherwise calls its guarded general entry (`*_guarded`, which catches panics and makes
 the messages). That is sound only if the hot code cannot panic or allocate: no bounds check, no
 unwrap, no formatting, no call into code that might. This test reads the machine code of the FMU's
-linux64 binary (objdump, readelf, nm from binutils, installed with gcc) and checks that the three
+linux64 binary (objdump, readelf, nm from binutils, installed with gcc) and checks that these
 entry points call nothing but
 - `pow` (libm, the gas column),
-- their own guarded entry (`get_real_guarded`, `set_real_guarded`, `do_step_guarded`),
+- their own guarded entry (`get_real_guarded`, `set_real_guarded`, `do_step_guarded`,
+  `set_time_guarded`, `me_array_guarded`),
 - `core::panicking::panic_cannot_unwind` (the abort pad rustc adds to every `extern "C"`
   function: reached only if a callee unwinds, which the guarded entries never let happen).
 A panicking operation on the hot path (an indexing bounds check, an `unwrap`, an overflow check,
@@ -34,8 +36,13 @@ HOT = {
     "fmi2SetReal": "set_real_guarded",
     "fmi2GetReal": "get_real_guarded",
     "fmi2DoStep": "do_step_guarded",
+    "fmi2SetTime": "set_time_guarded",
+    "fmi2GetDerivatives": "me_array_guarded",
+    "fmi2GetEventIndicators": "me_array_guarded",
 }
-ALLOWED = re.compile(r"^pow(@|$)|panic_cannot_unwind|(get_real|set_real|do_step)_guarded")
+ALLOWED = re.compile(
+    r"^pow(@|$)|panic_cannot_unwind|(get_real|set_real|do_step|set_time|me_array)_guarded"
+)
 
 
 def _tool(name):

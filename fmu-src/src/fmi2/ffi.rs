@@ -24,9 +24,9 @@ pub mod prelude {
     pub use super::super::machine::{Func, Kind, Status};
     pub use super::super::uri;
     pub use super::{
-        do_step_guarded, from_handle, get_real_guarded, no_instance, null_arg, panic_text,
-        set_real_guarded, slice, slice_mut, text, to_handle, with_instance, CLogger,
-        HOT_MAX_VALUES,
+        do_step_guarded, from_handle, get_real_guarded, me_array_guarded, no_instance, null_arg,
+        panic_text, set_real_guarded, set_time_guarded, slice, slice_mut, text, to_handle,
+        with_instance, CLogger, HOT_MAX_VALUES,
     };
     pub use fmi_sys::fmi2::*;
     pub use std::ffi::c_char;
@@ -178,6 +178,37 @@ pub unsafe fn do_step_guarded<M: Model>(c: fmi2Component, t: fmi2Real, h: fmi2Re
     unsafe { with_instance::<M>(c, Func::DoStep, |i| i.do_step(t, h)) }
 }
 
+/// # Safety
+/// As the exported functions (`fmi2SetTime`).
+#[inline(never)]
+pub unsafe fn set_time_guarded<M: Model>(c: fmi2Component, t: fmi2Real) -> fmi2Status {
+    // SAFETY: per the contract.
+    unsafe { with_instance::<M>(c, Func::SetTime, |i| i.set_time(t)) }
+}
+
+/// The guarded entry of the Model Exchange array getters (fmi2GetDerivatives,
+/// fmi2GetEventIndicators, ...).
+///
+/// # Safety
+/// As the exported functions; `x` NULL or `n` elements.
+#[inline(never)]
+pub unsafe fn me_array_guarded<M: Model>(
+    c: fmi2Component,
+    x: *mut fmi2Real,
+    n: usize,
+    func: Func,
+    arg: &str,
+    body: impl FnOnce(&mut Instance<M>, &mut [f64]) -> Status,
+) -> fmi2Status {
+    // SAFETY: per the contract.
+    unsafe {
+        with_instance::<M>(c, func, |i| match slice_mut(x, n) {
+            Some(out) => body(i, out),
+            None => null_arg(i, func, arg, n),
+        })
+    }
+}
+
 /// A C array as a slice: `Some(&[])` for n = 0, `None` for NULL with n > 0 or an impossible n.
 ///
 /// # Safety
@@ -310,6 +341,33 @@ macro_rules! __fmi2_me_array_getter {
                     None => null_arg($i, $func, $arg, n),
                 })
             }
+        }
+    };
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_me_array_getter_hot {
+    ($name:ident, $func:expr, $arg:literal, $hot:ident, |$i:ident, $out:ident| $body:expr) => {
+        /// # Safety
+        /// `c` must be NULL or a live component; the array NULL or of the given length.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(c: fmi2Component, x: *mut fmi2Real, n: usize) -> fmi2Status {
+            // The hot path (see `get_real_guarded`), then the guarded general path.
+            if !c.is_null() && !x.is_null() && n <= HOT_MAX_VALUES {
+                // SAFETY: non-NULL, `n` elements, no concurrent call on `c` (the contract).
+                let (i, o) = unsafe {
+                    (
+                        &mut *(c as *mut Instance<M>),
+                        std::slice::from_raw_parts_mut(x, n),
+                    )
+                };
+                if i.$hot(o) {
+                    return fmi2Status_fmi2OK;
+                }
+            }
+            // SAFETY: per the contract.
+            unsafe { me_array_guarded::<M>(c, x, n, $func, $arg, |$i, $out| $body) }
         }
     };
 }
@@ -1101,8 +1159,16 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
 /// `c` must be NULL or a live component.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    // The hot path (see `get_real_guarded`), then the guarded general path.
+    if !c.is_null() {
+        // SAFETY: a live component, no concurrent call on it (the caller's contract).
+        let i = unsafe { &mut *(c as *mut Instance<M>) };
+        if i.try_set_time_hot(time) {
+            return fmi2Status_fmi2OK;
+        }
+    }
     // SAFETY: per the contract.
-    unsafe { with_instance::<M>(c, Func::SetTime, |i| i.set_time(time)) }
+    unsafe { set_time_guarded::<M>(c, time) }
 }
 
 /// # Safety
@@ -1124,12 +1190,18 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(
 }
 
 
-$crate::__fmi2_me_array_getter!(fmi2GetDerivatives, Func::GetDerivatives, "derivatives[]", |i, out| i
-    .get_derivatives(out));
-$crate::__fmi2_me_array_getter!(
+$crate::__fmi2_me_array_getter_hot!(
+    fmi2GetDerivatives,
+    Func::GetDerivatives,
+    "derivatives[]",
+    try_get_derivatives_hot,
+    |i, out| i.get_derivatives(out)
+);
+$crate::__fmi2_me_array_getter_hot!(
     fmi2GetEventIndicators,
     Func::GetEventIndicators,
     "eventIndicators[]",
+    try_get_event_indicators_hot,
     |i, out| i.get_event_indicators(out)
 );
 $crate::__fmi2_me_array_getter!(

@@ -1272,6 +1272,41 @@ impl<M: Model> Instance<M> {
         self.run(Func::CompletedIntegratorStep, |_| Ok((false, false)))
     }
 
+    /// The hot path of fmi2SetTime: continuous-time mode, no call logging, a finite time.
+    /// `false` sends the call to the general path; nothing has changed then. Allocation-free
+    /// and panic-free (the C entry point calls it outside its panic guard).
+    #[inline(always)]
+    pub fn try_set_time_hot(&mut self, t: f64) -> bool {
+        if self.mode == Mode::ContinuousTimeMode
+            && self.log_mask & Self::hot_log_mask() == 0
+            && t.is_finite()
+        {
+            self.time = t;
+            return true;
+        }
+        false
+    }
+
+    /// The hot paths of fmi2GetDerivatives and fmi2GetEventIndicators: continuous-time mode, no
+    /// call logging, the model's array length, values the model has cached. `false` sends the
+    /// call to the general path. Allocation-free and panic-free.
+    #[inline(always)]
+    pub fn try_get_derivatives_hot(&mut self, dx: &mut [f64]) -> bool {
+        self.mode == Mode::ContinuousTimeMode
+            && self.log_mask & Self::hot_log_mask() == 0
+            && dx.len() == M::INFO.states.len()
+            && self.model.try_get_derivatives(dx)
+    }
+
+    /// See [`Instance::try_get_derivatives_hot`].
+    #[inline(always)]
+    pub fn try_get_event_indicators_hot(&mut self, z: &mut [f64]) -> bool {
+        self.mode == Mode::ContinuousTimeMode
+            && self.log_mask & Self::hot_log_mask() == 0
+            && z.len() == M::INFO.event_indicators
+            && self.model.try_get_event_indicators(z)
+    }
+
     #[inline]
     pub fn set_time(&mut self, t: f64) -> Status {
         self.run_status(Func::SetTime, |me| {

@@ -92,6 +92,17 @@ pub trait Model: Copy + core::fmt::Debug + Send + 'static {
     fn try_step_held(&mut self, _h: f64) -> bool {
         false
     }
+    /// The cheap case of [`Model::get_derivatives`] for the FMI layer's hot path (Model
+    /// Exchange stages): writes the derivatives (`dx` has one slot per state) from cached values
+    /// and returns `true`, or returns `false` (then the layer calls `get_derivatives`). Must not
+    /// allocate or panic.
+    fn try_get_derivatives(&self, _dx: &mut [f64]) -> bool {
+        false
+    }
+    /// The cheap case of [`Model::get_event_indicators`], as [`Model::try_get_derivatives`].
+    fn try_get_event_indicators(&self, _z: &mut [f64]) -> bool {
+        false
+    }
     /// The derivative of `order` of output `v` (Co-Simulation output derivatives).
     fn output_derivative(&mut self, v: &Variable, order: i32) -> Result<f64, String>;
     /// ∂(unknown)/∂(known): `unknown` an output or state derivative, `known` an input or state.

@@ -635,6 +635,18 @@ impl Model for Damper {
         false
     }
 
+    #[inline]
+    fn try_get_derivatives(&self, dx: &mut [f64]) -> bool {
+        // der(energy) = lossPower of the cached outputs.
+        match (&self.hot, dx.first_mut()) {
+            (Some(h), Some(d)) => {
+                *d = h.loss;
+                true
+            }
+            _ => false,
+        }
+    }
+
     fn output_derivative(&mut self, v: &Variable, _order: i32) -> Result<f64, String> {
         let x = if is(v, Vr::Energy) {
             self.hot()?.loss
