@@ -273,14 +273,20 @@ fn damping_force(d: &Derived, v: f64, valve: i32) -> f64 {
     q * dir.c_p12 * v * v.abs() + cap * sgn(v)
 }
 
-/// The valve position at velocity `v`: +1 rebound relief open, −1 compression, 0 closed.
+/// The valve position at velocity `v`: +1 rebound relief open, −1 compression, 0 closed; that
+/// is `sgn(v)` where [`valve_open`], else 0. Written without branches (the hot path of the FMU:
+/// inputs that cross the opening velocities at random would mispredict every branch).
 #[inline]
 pub fn valve_at(p: &Params, d: &Derived, v: f64) -> i32 {
-    if valve_open(p, d, v) {
-        sgn(v) as i32
-    } else {
-        0
-    }
+    let open = p.relief & ((v >= d.dirs[REBOUND].v_open) | (v <= -d.dirs[COMPRESSION].v_open));
+    i32::from(open) * (i32::from(v > 0.0) - i32::from(v < 0.0))
+}
+
+/// `a` if `cond`, else `b`, without a branch (a bit mask).
+#[inline(always)]
+fn select(cond: bool, a: f64, b: f64) -> f64 {
+    let m = 0u64.wrapping_sub(u64::from(cond));
+    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
 }
 
 /// Orifice damping with the relief valves, eqs. (3), (4), (8), (10)–(12), and its derivatives
@@ -294,9 +300,13 @@ pub fn damping(p: &Params, d: &Derived, v: f64) -> DampOut {
 /// constants are precomputed in `d`; only the direction is selected here.
 #[inline]
 pub fn force_in(_p: &Params, d: &Derived, v: f64, valve: i32) -> (f64, f64) {
-    let dir = d.dir(v, valve);
-    let (q, cap) = dir.branch(valve != 0);
-    let f_damp = q * (dir.c_p12 * v * v.abs()) + cap * f64::from(valve.signum());
+    // d.dir(v, valve) and dir.branch(open), without branches (see `valve_at`).
+    let open = valve != 0;
+    let comp = (valve < 0) | ((valve == 0) & (v < 0.0));
+    let dir = &d.dirs[usize::from(comp)];
+    let q = select(open, dir.q_open, dir.alpha);
+    // The cap is 0 with the valve closed: cap_open·0 = 0 (cap_open is finite), as 0·0.
+    let f_damp = q * (dir.c_p12 * v * v.abs()) + dir.cap_open * f64::from(valve.signum());
     (f_damp, f_damp * v)
 }
 
