@@ -302,6 +302,31 @@ impl Damper {
         ))
     }
 
+    /// The event indicators, in m/s. Velocity-scaled: each crosses zero where the relief valve
+    /// of one direction opens or closes (v_rel = v_open,rebound or v_rel = -v_open,compression,
+    /// each direction's own opening velocity); constant without relief valves. Each valve
+    /// position reports the indicator of its own switch point: an open valve closes at
+    /// v_open*(1 - HYSTERESIS), a closed one opens at v_open.
+    #[inline]
+    fn indicators(&self, d: &Derived) -> [f64; 2] {
+        let v = self.v_rel;
+        if self.params.relief {
+            let at = |vo: f64, open: bool| {
+                if open {
+                    vo * (1.0 - HYSTERESIS)
+                } else {
+                    vo
+                }
+            };
+            [
+                v - at(d.dirs[physics::REBOUND].v_open, self.valve == 1),
+                v + at(d.dirs[physics::COMPRESSION].v_open, self.valve == -1),
+            ]
+        } else {
+            [1.0, 1.0]
+        }
+    }
+
     #[cold]
     fn refused(&self, d: &Derived, why: Refused, s: f64, v: f64) -> String {
         match why {
@@ -805,31 +830,21 @@ impl Model for Damper {
 
     fn get_event_indicators(&mut self, z: &mut [f64]) -> Result<(), String> {
         let d = self.derived()?;
-        let v = self.v_rel;
-        // Velocity-scaled indicators: each crosses zero where the relief valve of one direction
-        // opens or closes (v_rel = v_open,rebound or v_rel = -v_open,compression, each
-        // direction's own opening velocity); constant without relief valves.
-        // Each valve position reports the indicator of its own switch point: an open valve
-        // closes at v_open*(1 - HYSTERESIS), a closed one opens at v_open.
-        let vals = if self.params.relief {
-            let at = |vo: f64, open: bool| {
-                if open {
-                    vo * (1.0 - HYSTERESIS)
-                } else {
-                    vo
-                }
-            };
-            [
-                v - at(d.dirs[physics::REBOUND].v_open, self.valve == 1),
-                v + at(d.dirs[physics::COMPRESSION].v_open, self.valve == -1),
-            ]
-        } else {
-            [1.0, 1.0]
-        };
-        for (o, x) in z.iter_mut().zip(vals) {
+        for (o, x) in z.iter_mut().zip(self.indicators(&d)) {
             *o = x;
         }
         Ok(())
+    }
+
+    #[inline]
+    fn try_get_event_indicators(&self, z: &mut [f64]) -> bool {
+        let Some(d) = self.derived.as_ref() else {
+            return false;
+        };
+        for (o, x) in z.iter_mut().zip(self.indicators(d)) {
+            *o = x;
+        }
+        true
     }
 
     fn encode(&self, out: &mut Vec<u8>) {
