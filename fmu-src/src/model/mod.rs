@@ -92,6 +92,23 @@ pub trait Model: Copy + core::fmt::Debug + Send + 'static {
     fn set_input_derivative(&mut self, v: &Variable, order: i32, x: f64);
     /// Advances the continuous states over `h` with the inputs held or following their derivatives.
     fn step(&mut self, h: f64) -> Result<(), String>;
+    /// The cheap case of [`Model::step`], for the FMI layer's hot path: steps and returns `true`
+    /// when that needs no work beyond a few operations (typically held inputs); returns `false`
+    /// with nothing changed otherwise (then the layer calls `step`). Must not allocate or panic.
+    fn try_step_held(&mut self, _h: f64) -> bool {
+        false
+    }
+    /// The cheap case of [`Model::get_derivatives`] for the FMI layer's hot path (Model
+    /// Exchange stages): writes the derivatives (`dx` has one slot per state) from cached values
+    /// and returns `true`, or returns `false` (then the layer calls `get_derivatives`). Must not
+    /// allocate or panic.
+    fn try_get_derivatives(&self, _dx: &mut [f64]) -> bool {
+        false
+    }
+    /// The cheap case of [`Model::get_event_indicators`], as [`Model::try_get_derivatives`].
+    fn try_get_event_indicators(&self, _z: &mut [f64]) -> bool {
+        false
+    }
     /// The derivative of `order` of output `v` (Co-Simulation output derivatives).
     fn output_derivative(&mut self, v: &Variable, order: i32) -> Result<f64, String>;
     /// ∂(unknown)/∂(known): `unknown` an output or state derivative, `known` an input or state.
