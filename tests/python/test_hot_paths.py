@@ -19,10 +19,12 @@ a `format!`) shows up as a call to `core::panicking::*`, `alloc::*` or similar a
 Run: .venv/bin/pytest tests/python/test_hot_paths.py
 """
 
+import pathlib
 import platform
 import re
 import shutil
 import subprocess
+import sys
 import zipfile
 
 import pytest
@@ -55,12 +57,26 @@ def _run(*args):
     return subprocess.run(args, check=True, capture_output=True, text=True).stdout
 
 
+def _unpack(fmu, identifier, tmp_path_factory):
+    out = tmp_path_factory.mktemp("hot") / f"{identifier}.so"
+    with zipfile.ZipFile(fmu) as z:
+        out.write_bytes(z.read(f"binaries/linux64/{identifier}.so"))
+    return out
+
+
 @pytest.fixture(scope="module")
 def linux64_so(hd_fmu_path, tmp_path_factory):
-    out = tmp_path_factory.mktemp("hot") / "HydraulicDamper.so"
-    with zipfile.ZipFile(hd_fmu_path) as z:
-        out.write_bytes(z.read("binaries/linux64/HydraulicDamper.so"))
-    return out
+    return _unpack(hd_fmu_path, "HydraulicDamper", tmp_path_factory)
+
+
+@pytest.fixture(scope="module")
+def vehicle_so(tmp_path_factory):
+    """The vehicle FMU (QuarterCarBody), the second model over the same layer."""
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "scripts"))
+    import ssp_tools
+
+    ssp_tools.ensure_built()
+    return _unpack(ssp_tools.VEHICLE_FMU, "QuarterCarBody", tmp_path_factory)
 
 
 def call_targets(so, function, prefix=False):
@@ -105,6 +121,15 @@ def test_hot_entry_point_calls_only_pow_and_its_guarded_path(linux64_so, functio
     assert guarded, f"{function} never falls back to {HOT[function]}: {targets}"
     others = sorted({t for t in targets if not ALLOWED.search(t)})
     assert not others, f"{function}'s hot path calls code that may panic or allocate: {others}"
+
+
+@pytest.mark.parametrize("function", sorted(HOT))
+def test_the_vehicle_fmus_hot_entry_points_are_panic_free_too(vehicle_so, function):
+    """The layer's hot paths with the vehicle model's own hot methods inlined."""
+    targets = call_targets(vehicle_so, function)
+    assert any(HOT[function] in t for t in targets), targets
+    others = sorted({t for t in targets if not ALLOWED.search(t)})
+    assert not others, f"QuarterCarBody {function}'s hot path may panic or allocate: {others}"
 
 
 def test_the_check_sees_a_panicking_call(linux64_so):

@@ -1283,6 +1283,7 @@ impl<M: Model> Instance<M> {
             && t.is_finite()
         {
             self.time = t;
+            self.model.set_time(t);
             return true;
         }
         false

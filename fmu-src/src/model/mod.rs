@@ -83,6 +83,7 @@ pub trait Model: Copy + core::fmt::Debug + Send + 'static {
     /// The independent variable: called with the start time (fmi2SetupExperiment) and with
     /// every fmi2SetTime (Model Exchange); a model whose equations depend on time itself (a
     /// built-in excitation) keeps it and advances it in [`Model::step`]. The default ignores it.
+    /// Must not allocate or panic (the FMI layer calls it on its hot path).
     #[inline(always)]
     fn set_time(&mut self, _t: f64) {}
 
