@@ -636,10 +636,10 @@ pub fn markdown_html(md: &str) -> String {
     out
 }
 
-/// docs/vehicle.md, rendered into the quarter-car body's documentation/index.html.
-pub const VEHICLE_MD: &str = include_str!("../../docs/vehicle.md");
+/// docs/vehicle-fmu.md, rendered into the quarter-car body's documentation/index.html.
+pub const VEHICLE_MD: &str = include_str!("../../docs/vehicle-fmu.md");
 
-/// The quarter-car body's documentation/index.html (docs/vehicle.md, the variable table, the
+/// The quarter-car body's documentation/index.html (docs/vehicle-fmu.md, the variable table, the
 /// capabilities).
 pub fn render_vehicle_html() -> String {
     render_html_for::<QuarterCar>(
