@@ -668,7 +668,7 @@ def test_the_documentation_contains_the_model_and_cites_the_paper(hd_fmu_path):
     assert "Analysis of a Modified Passive Hydraulic Damper with Variable Damping Characteristics" in html
     model_md = (pathlib.Path(__file__).resolve().parents[2] / "docs" / "model.md").read_text()
     decisions = [line.split("—")[0].strip("* ") for line in model_md.splitlines() if line.startswith("**D") and " — " in line]
-    assert len(decisions) == 14
+    assert len(decisions) == 15
     for d in decisions:
         assert f"<strong>{d} —" in html, d
     assert "shared/paper" not in html
