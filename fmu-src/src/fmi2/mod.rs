@@ -15,3 +15,5 @@ pub use machine::{Func, Kind, Mode, Status};
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_mutants;

@@ -1,0 +1,800 @@
+//! Tests written to kill the mutants that `scripts/mutants.sh` found surviving in the FMI 2.0
+//! layer (docs/mutants.md): the function names and interfaces of the standard, the states of
+//! each interface, the FMU-state framing. Expected values are written out from the FMI 2.0
+//! standard here, independently of `machine.rs` and `state.rs`.
+
+use super::instance::{Instance as Inst, Logger};
+use super::machine::{Func, Kind, Mode, Standard, Status};
+use super::state::{self, Snapshot};
+use crate::model::damper::Damper;
+use std::sync::{Arc, Mutex};
+
+type Instance = Inst<Damper>;
+
+#[derive(Clone, Default)]
+struct Collect(Arc<Mutex<Vec<(Status, String, String)>>>);
+
+impl Logger for Collect {
+    fn log(&self, _name: &str, status: Status, category: &str, message: &str) {
+        self.0
+            .lock()
+            .unwrap()
+            .push((status, category.into(), message.into()));
+    }
+}
+
+impl Collect {
+    fn last(&self) -> String {
+        self.0
+            .lock()
+            .unwrap()
+            .last()
+            .map(|m| m.2.clone())
+            .unwrap_or_default()
+    }
+}
+
+fn new(kind: Kind) -> (Instance, Collect) {
+    let log = Collect::default();
+    let i = Instance::new("t", kind, Some(Box::new(log.clone())), false, None);
+    (i, log)
+}
+
+// ---- names and interfaces (fmi2FunctionTypes.h, sections 2.1, 3.2, 4.2) ----------------------
+
+/// Every FMI 2.0 function that takes an instance, by the section that defines it: common
+/// (2.1), Model Exchange only (3.2), Co-Simulation only (4.2).
+const COMMON: &[&str] = &[
+    "fmi2SetDebugLogging",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2FreeInstance",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+];
+const ME_ONLY: &[&str] = &[
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
+];
+const CS_ONLY: &[&str] = &[
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+];
+
+#[test]
+fn every_function_has_its_own_fmi2_name_and_the_interface_of_its_section() {
+    let mut seen = Vec::new();
+    for f in Func::ALL {
+        let name = f.name();
+        assert_eq!(f.name_in(Standard::Fmi2), name);
+        assert!(!seen.contains(&name), "{name} names two functions");
+        seen.push(name);
+        let want = if ME_ONLY.contains(&name) {
+            Some(Kind::ModelExchange)
+        } else if CS_ONLY.contains(&name) {
+            Some(Kind::CoSimulation)
+        } else {
+            assert!(COMMON.contains(&name), "{f:?} has the name {name}");
+            None
+        };
+        assert_eq!(f.interface(), want, "interface of {name}");
+    }
+    assert_eq!(seen.len(), COMMON.len() + ME_ONLY.len() + CS_ONLY.len());
+    // FMI 3.0's own functions belong to the interface of their section of FMI 3.0
+    // (fmi3EnterStepMode: Co-Simulation 4.2; the counts: Model Exchange 3.2), the others to both.
+    for (f, want) in [
+        (Func::EnterStepMode, Some(Kind::CoSimulation)),
+        (Func::GetNumberOfContinuousStates, Some(Kind::ModelExchange)),
+        (Func::GetNumberOfEventIndicators, Some(Kind::ModelExchange)),
+        (Func::GetAdjointDerivative, None),
+        (Func::GetNumberOfVariableDependencies, None),
+        (Func::GetVariableDependencies, None),
+    ] {
+        assert_eq!(f.interface(), want, "{f:?}");
+        assert!(
+            !f.name().starts_with("fmi2"),
+            "{f:?} is not an FMI 2.0 function"
+        );
+        // ... and FMI 2.0 never allows them.
+        for kind in [Kind::CoSimulation, Kind::ModelExchange] {
+            assert_eq!(f.allowed(kind), 0, "{f:?} in FMI 2.0 {}", kind.name());
+        }
+    }
+}
+
+#[test]
+fn the_interface_names_are_the_standards() {
+    assert_eq!(Kind::CoSimulation.name(), "Co-Simulation");
+    assert_eq!(Kind::ModelExchange.name(), "Model Exchange");
+}
+
+#[test]
+fn standards_are_equal_only_to_themselves() {
+    static OTHER: super::machine::Face = super::machine::Face {
+        label: "other",
+        name: |_| "x",
+        allowed: |_, _| 0,
+    };
+    let fmi3 = crate::fmi3::FMI3;
+    assert_eq!(Standard::Fmi2, Standard::Fmi2);
+    assert_eq!(fmi3, fmi3);
+    assert_ne!(Standard::Fmi2, fmi3);
+    assert_ne!(fmi3, Standard::Fmi2);
+    assert_ne!(fmi3, Standard::Other(&OTHER));
+}
+
+// ---- the states of each interface (sections 3.2.3 and 4.2.4) -------------------------------
+
+#[test]
+fn each_interface_has_the_states_of_its_state_machine() {
+    use Mode::*;
+    // Section 4.2.4 (Co-Simulation) and 3.2.3 (Model Exchange), without StartAndEnd.
+    let cs = [
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        StepCanceled,
+        Terminated,
+        Error,
+        Fatal,
+    ];
+    let me = [
+        Instantiated,
+        InitializationMode,
+        EventMode,
+        ContinuousTimeMode,
+        Terminated,
+        Error,
+        Fatal,
+    ];
+    // After fmi2ExitInitializationMode and before an error: the states of the super state
+    // "initialized" plus Terminated.
+    let initialized = [
+        StepComplete,
+        StepFailed,
+        StepCanceled,
+        Terminated,
+        EventMode,
+        ContinuousTimeMode,
+    ];
+    for m in Mode::ALL {
+        assert_eq!(
+            m.belongs_to(Kind::CoSimulation),
+            cs.contains(&m),
+            "{m:?} in CS"
+        );
+        assert_eq!(
+            m.belongs_to(Kind::ModelExchange),
+            me.contains(&m),
+            "{m:?} in ME"
+        );
+        assert_eq!(m.initialized(), initialized.contains(&m), "{m:?}");
+        assert_eq!(Mode::from_code(m.code()), Some(m));
+    }
+    // The codes are the modes' positions, and nothing else decodes.
+    for (i, m) in Mode::ALL.iter().enumerate() {
+        assert_eq!(usize::from(m.code()), i);
+        assert_eq!(m.bit(), 1 << i);
+    }
+    assert_eq!(Mode::from_code(Mode::ALL.len() as u8), None);
+    assert_eq!(Mode::from_code(255), None);
+}
+
+/// A serialized FMU state must hold a state of its own interface: a Co-Simulation blob claiming
+/// event mode (or a Model Exchange blob claiming stepComplete) is refused although its checksum
+/// is right, and every state of the interface but Fatal is restored.
+#[test]
+fn a_state_blob_holds_only_states_of_its_interface() {
+    const G: &str = "{01234567-89ab-cdef-0123-456789abcdef}";
+    for kind in [Kind::CoSimulation, Kind::ModelExchange] {
+        for mode in Mode::ALL {
+            let s = Snapshot {
+                kind,
+                mode,
+                time: 0.5,
+                stop_time: None,
+                model: Damper::default(),
+            };
+            let r = state::decode::<Damper>(&state::encode(&s, G), G);
+            let of_kind = match kind {
+                Kind::CoSimulation => !matches!(mode, Mode::EventMode | Mode::ContinuousTimeMode),
+                Kind::ModelExchange => !matches!(
+                    mode,
+                    Mode::StepComplete | Mode::StepFailed | Mode::StepCanceled
+                ),
+            };
+            if of_kind && mode != Mode::Fatal {
+                assert_eq!(r.unwrap(), s);
+            } else {
+                let e = r.unwrap_err();
+                assert!(e.contains("state"), "{kind:?} {mode:?}: {e}");
+            }
+        }
+    }
+}
+
+/// The message of a call refused for its state names the function and the state; a call of
+/// the other interface's function says which interface it belongs to (section 2.1.5: the
+/// calling sequence).
+#[test]
+fn a_refused_call_names_the_function_the_state_or_the_interface() {
+    let (mut cs, log) = new(Kind::CoSimulation);
+    assert_eq!(cs.do_step(0.0, 0.1), Status::Error);
+    let last = log.last();
+    assert!(
+        last.starts_with("fmi2DoStep: ")
+            && last.contains("Instantiated")
+            && last.contains("illegal call sequence"),
+        "{last}"
+    );
+    let (mut cs, log) = new(Kind::CoSimulation);
+    assert_eq!(cs.enter_event_mode(), Status::Error);
+    let last = log.last();
+    assert!(
+        last.starts_with("fmi2EnterEventMode: ")
+            && last.contains("is a Model Exchange function")
+            && last.contains("instantiated for Co-Simulation"),
+        "{last}"
+    );
+    let (mut me, log) = new(Kind::ModelExchange);
+    assert_eq!(me.cancel_step(), Status::Error);
+    let last = log.last();
+    assert!(
+        last.starts_with("fmi2CancelStep: ")
+            && last.contains("is a Co-Simulation function")
+            && last.contains("instantiated for Model Exchange"),
+        "{last}"
+    );
+}
+
+/// fmi2FreeInstance may be called in every state, Fatal included (sections 3.2.3 and 4.2.4:
+/// "fmi2FreeInstance" leaves every state for StartAndEnd).
+#[test]
+fn free_instance_is_allowed_in_every_state_of_both_interfaces() {
+    for kind in [Kind::CoSimulation, Kind::ModelExchange] {
+        for m in Mode::ALL.into_iter().filter(|m| m.belongs_to(kind)) {
+            assert_ne!(
+                Func::FreeInstance.allowed(kind) & m.bit(),
+                0,
+                "fmi2FreeInstance in {m:?} of a {} instance",
+                kind.name()
+            );
+        }
+    }
+}
+
+// ---- FMI 3.0 names and masks (fmi3FunctionTypes.h) -------------------------------------------
+
+/// The FMI 3.0 functions that take an instance and that the shared layer serves (the
+/// fmi3Get/Set of the types without variables are `Func::OtherType`, the rest `Unsupported`).
+const FMI3_NAMES: &[&str] = &[
+    "fmi3SetDebugLogging",
+    "fmi3EnterInitializationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3Terminate",
+    "fmi3Reset",
+    "fmi3FreeInstance",
+    "fmi3GetFloat64",
+    "fmi3GetInt32",
+    "fmi3GetBoolean",
+    "fmi3GetString",
+    "fmi3SetFloat64",
+    "fmi3SetInt32",
+    "fmi3SetBoolean",
+    "fmi3SetString",
+    "fmi3GetFMUState",
+    "fmi3SetFMUState",
+    "fmi3FreeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SerializeFMUState",
+    "fmi3DeserializeFMUState",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetAdjointDerivative",
+    "fmi3GetOutputDerivatives",
+    "fmi3DoStep",
+    "fmi3EnterStepMode",
+    "fmi3EnterEventMode",
+    "fmi3UpdateDiscreteStates",
+    "fmi3EnterContinuousTimeMode",
+    "fmi3CompletedIntegratorStep",
+    "fmi3SetTime",
+    "fmi3SetContinuousStates",
+    "fmi3GetEventIndicators",
+    "fmi3GetContinuousStates",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetVariableDependencies",
+    "fmi3GetNumberOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+];
+
+#[test]
+fn every_function_has_its_own_fmi3_name() {
+    let fmi3 = crate::fmi3::FMI3;
+    let mut funcs: Vec<Func> = Func::ALL.to_vec();
+    funcs.extend([
+        Func::GetAdjointDerivative,
+        Func::GetNumberOfVariableDependencies,
+        Func::GetVariableDependencies,
+        Func::GetNumberOfContinuousStates,
+        Func::GetNumberOfEventIndicators,
+        Func::EnterStepMode,
+    ]);
+    let mut seen = Vec::new();
+    for f in funcs {
+        let name = f.name_in(fmi3);
+        if FMI3_NAMES.contains(&name) {
+            assert!(!seen.contains(&name), "{name} names two functions");
+            seen.push(name);
+        } else {
+            // An FMI 2.0 function without an FMI 3.0 counterpart: named as such, never allowed.
+            assert!(
+                name.starts_with("fmi2") && name.contains("not in FMI 3.0"),
+                "{f:?} is named {name:?} in FMI 3.0"
+            );
+            for kind in [Kind::CoSimulation, Kind::ModelExchange] {
+                assert_eq!(f.allowed_in(fmi3, kind), 0, "{name}");
+            }
+        }
+    }
+    assert_eq!(seen.len(), FMI3_NAMES.len(), "unnamed: {:?}", {
+        let mut v = FMI3_NAMES.to_vec();
+        v.retain(|n| !seen.contains(n));
+        v
+    });
+    // The types without variables and the unsupported functions keep the names they are
+    // called by.
+    let other = Func::OtherType {
+        name: "fmi3GetUInt16",
+        set: false,
+    };
+    assert_eq!(other.name_in(fmi3), "fmi3GetUInt16");
+    assert_eq!(
+        Func::Unsupported("fmi3GetClock").name_in(fmi3),
+        "fmi3GetClock"
+    );
+    // fmi3FreeInstance: every state, Fatal included.
+    for kind in [Kind::CoSimulation, Kind::ModelExchange] {
+        for m in Mode::ALL.into_iter().filter(|m| m.belongs_to(kind)) {
+            if matches!(m, Mode::StepFailed | Mode::StepCanceled) {
+                continue;
+            }
+            assert_ne!(
+                Func::FreeInstance.allowed_in(fmi3, kind) & m.bit(),
+                0,
+                "{m:?}"
+            );
+        }
+    }
+}
+
+// ---- the serialized FMU state (the layout documented in state.rs) ----------------------------
+
+/// FNV-1a, 64 bit, written out from its definition (offset basis 14695981039346656037, prime
+/// 1099511628211); checked below against the published test vectors.
+fn fnv1a_64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 14695981039346656037;
+    for &b in bytes {
+        h = (h ^ b as u64).wrapping_mul(1099511628211);
+    }
+    h
+}
+
+/// A serialized state is a stable file format (a state saved by one build or process is
+/// restored by another): magic, format version 2, the GUID padded with blanks to 38 bytes,
+/// interface, state code, time, stop flag and stop time, the model's bytes, and the FNV-1a-64
+/// checksum of everything before, all little-endian.
+#[test]
+fn a_serialized_state_has_the_documented_layout() {
+    assert_eq!(fnv1a_64(b""), 0xcbf29ce484222325);
+    assert_eq!(fnv1a_64(b"a"), 0xaf63dc4c8601ec8c);
+    assert_eq!(fnv1a_64(b"foobar"), 0x85944171f73967e8);
+    let guid = "{0123}";
+    let mut model = Damper::default();
+    model.energy = 3.5;
+    let s = Snapshot {
+        kind: Kind::ModelExchange,
+        mode: Mode::ContinuousTimeMode,
+        time: 1.25,
+        stop_time: Some(2.5),
+        model,
+    };
+    let b = state::encode(&s, guid);
+    let n = b.len();
+    assert_eq!(n, state::size::<Damper>());
+    assert_eq!(state::HEADER, 8 + 4 + 38 + 1 + 1 + 8 + 1 + 8);
+    assert_eq!(&b[..8], b"RSFMI2S\0");
+    assert_eq!(&b[8..12], &2u32.to_le_bytes());
+    let mut g = [b' '; 38];
+    g[..guid.len()].copy_from_slice(guid.as_bytes());
+    assert_eq!(&b[12..50], &g);
+    assert_eq!(b[50], 0, "Model Exchange is fmi2ModelExchange = 0");
+    assert_eq!(b[51], Mode::ContinuousTimeMode.code());
+    assert_eq!(&b[52..60], &1.25f64.to_le_bytes());
+    assert_eq!(b[60], 1);
+    assert_eq!(&b[61..69], &2.5f64.to_le_bytes());
+    let mut own = Vec::new();
+    use crate::model::Model;
+    model.encode(&mut own);
+    assert_eq!(&b[69..n - 8], &own[..]);
+    assert_eq!(&b[n - 8..], &fnv1a_64(&b[..n - 8]).to_le_bytes());
+    // No stop time: flag 0, and the field is 0.
+    let b = state::encode(
+        &Snapshot {
+            stop_time: None,
+            kind: Kind::CoSimulation,
+            ..s
+        },
+        guid,
+    );
+    assert_eq!(b[50], 1, "Co-Simulation is fmi2CoSimulation = 1");
+    assert_eq!(b[60], 0);
+    assert_eq!(&b[61..69], &0f64.to_le_bytes());
+}
+
+/// Re-seals a blob after an edit (so that the checks behind the checksum are reached).
+fn reseal(b: &mut [u8]) {
+    let n = b.len();
+    let sum = fnv1a_64(&b[..n - 8]);
+    b[n - 8..].copy_from_slice(&sum.to_le_bytes());
+}
+
+/// Each field is checked even when the checksum is right: a blob of another format version,
+/// another interface code, a state code out of range, a stop flag other than 0/1, a
+/// non-finite time or stop time is refused with a message saying which.
+#[test]
+fn a_sealed_blob_with_a_bad_field_is_refused_for_that_field() {
+    let guid = "{0123}";
+    let s = Snapshot {
+        kind: Kind::CoSimulation,
+        mode: Mode::StepComplete,
+        time: 1.0,
+        stop_time: Some(2.0),
+        model: Damper::default(),
+    };
+    let good = state::encode(&s, guid);
+    type Edit<'a> = (&'a dyn Fn(&mut Vec<u8>), &'a str);
+    let cases: &[Edit] = &[
+        (
+            &|b| b[8..12].copy_from_slice(&3u32.to_le_bytes()),
+            "format version 3",
+        ),
+        (
+            &|b| b[8..12].copy_from_slice(&1u32.to_le_bytes()),
+            "format version 1",
+        ),
+        (&|b| b[50] = 2, "interface code 2"),
+        (&|b| b[51] = 10, "state code 10"),
+        (&|b| b[60] = 2, "flag"),
+        (
+            &|b| b[52..60].copy_from_slice(&f64::NAN.to_le_bytes()),
+            "non-finite time",
+        ),
+        (
+            &|b| b[52..60].copy_from_slice(&f64::INFINITY.to_le_bytes()),
+            "non-finite time",
+        ),
+        (
+            &|b| b[61..69].copy_from_slice(&f64::NEG_INFINITY.to_le_bytes()),
+            "non-finite time",
+        ),
+        (&|b| b[12] = b'X', "GUID"),
+    ];
+    for (edit, want) in cases {
+        let mut b = good.clone();
+        edit(&mut b);
+        reseal(&mut b);
+        let e = state::decode::<Damper>(&b, guid).unwrap_err();
+        assert!(e.contains(want), "{want}: {e}");
+    }
+    // A blob without a stop time restores to None, whatever the stop-time field holds.
+    let mut b = good.clone();
+    b[60] = 0;
+    reseal(&mut b);
+    assert_eq!(state::decode::<Damper>(&b, guid).unwrap().stop_time, None);
+    assert_eq!(
+        state::decode::<Damper>(&good, guid).unwrap().stop_time,
+        Some(2.0)
+    );
+    // Fatal is no state to restore.
+    let mut b = good.clone();
+    b[51] = Mode::Fatal.code();
+    reseal(&mut b);
+    assert!(state::decode::<Damper>(&b, guid)
+        .unwrap_err()
+        .contains("Fatal"));
+}
+
+// ---- the damper through the instance (model/damper/mod.rs) -----------------------------------
+
+use crate::model::table::{Causality, Start, Type};
+use crate::model::Model;
+
+/// fmi2GetReal/Integer/Boolean return the value last set (section 2.1.7), for every parameter of
+/// the table, each set to a value of its own (so that one parameter read as another is seen).
+#[test]
+fn every_parameter_reads_back_the_value_it_was_set_to() {
+    let (mut i, _) = new(Kind::CoSimulation);
+    let params: Vec<_> = Damper::INFO
+        .variables
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter)
+        .collect();
+    let mut want = Vec::new();
+    for (k, v) in params.iter().enumerate() {
+        match (v.ty, v.start) {
+            (Type::Real, Some(Start::Real(s))) => {
+                let up = s * (1.0 + 0.01 * (k + 1) as f64);
+                let x = if v.range.contains(up) {
+                    up
+                } else {
+                    s * (1.0 - 0.01 * (k + 1) as f64)
+                };
+                assert!(v.range.contains(x), "{}", v.name);
+                assert_eq!(i.set_real(&[v.vr], &[x]), Status::Ok, "{}", v.name);
+                want.push((v, x));
+            }
+            (Type::Integer, Some(Start::Integer(s))) => {
+                assert_eq!(i.set_integer(&[v.vr], &[s + 2]), Status::Ok);
+                want.push((v, f64::from(s + 2)));
+            }
+            (Type::Boolean, Some(Start::Boolean(s))) => {
+                assert_eq!(i.set_boolean(&[v.vr], &[!s]), Status::Ok);
+                want.push((v, f64::from(u8::from(!s))));
+            }
+            _ => panic!("parameter {} without a start value", v.name),
+        }
+    }
+    // Getters are allowed from initialization mode on (section 4.2.4).
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    for (v, x) in want {
+        let got = match v.ty {
+            Type::Real => {
+                let mut o = [f64::NAN];
+                assert_eq!(i.get_real(&[v.vr], &mut o), Status::Ok);
+                o[0]
+            }
+            Type::Integer => {
+                let mut o = [0];
+                assert_eq!(i.get_integer(&[v.vr], &mut o), Status::Ok);
+                f64::from(o[0])
+            }
+            Type::Boolean => {
+                let mut o = [false];
+                assert_eq!(i.get_boolean(&[v.vr], &mut o), Status::Ok);
+                f64::from(u8::from(o[0]))
+            }
+        };
+        assert_eq!(got, x, "{}", v.name);
+    }
+}
+
+// ---- the instance's calling-sequence checks and hot paths (fmi2/instance.rs) -----------------
+
+use super::instance::{Category, Failure};
+use crate::model::table::Variability;
+
+fn ready_kind(kind: Kind) -> (Instance, Collect) {
+    let (mut i, log) = new(kind);
+    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    (i, log)
+}
+
+fn tunable() -> &'static crate::model::table::Variable {
+    Damper::INFO
+        .variables
+        .iter()
+        .find(|v| v.variability == Variability::Tunable && v.ty == Type::Real)
+        .expect("the damper has tunable Real parameters")
+}
+
+/// fmi2Fatal (section 2.1.3): "the model computations are irreparably corrupted for all
+/// FMU instances"; only fmi2FreeInstance may follow. A later refused call returns fmi2Error but
+/// leaves the instance in Fatal; the messages go to the category of their status.
+#[test]
+fn fatal_is_final_and_each_status_logs_under_its_own_category() {
+    let log = Collect::default();
+    let mut i = Instance::new(
+        "t",
+        Kind::CoSimulation,
+        Some(Box::new(log.clone())),
+        true,
+        None,
+    );
+    assert_eq!(
+        i.fail(Func::GetReal, Failure::error("an error")),
+        Status::Error
+    );
+    assert_eq!(i.mode(), Mode::Error);
+    assert_eq!(
+        i.fail(Func::GetReal, Failure::discard("a discard")),
+        Status::Discard
+    );
+    assert_eq!(i.mode(), Mode::Error, "fmi2Discard changes no state");
+    assert_eq!(
+        i.fail(
+            Func::GetReal,
+            Failure {
+                status: Status::Fatal,
+                message: "a fatal".into()
+            }
+        ),
+        Status::Fatal
+    );
+    assert_eq!(i.mode(), Mode::Fatal);
+    assert_eq!(i.reset(), Status::Error);
+    assert_eq!(
+        i.mode(),
+        Mode::Fatal,
+        "an error after fmi2Fatal leaves Fatal"
+    );
+    let mut x = [0.0];
+    assert_eq!(i.get_real(&[Vr::F as u32], &mut x), Status::Error);
+    assert_eq!(i.mode(), Mode::Fatal);
+    let cats: Vec<(Status, String, String)> = log.0.lock().unwrap().clone();
+    let cat_of = |msg: &str| {
+        cats.iter()
+            .find(|(_, _, m)| m.contains(msg))
+            .map(|(s, c, _)| (*s, c.clone()))
+            .unwrap()
+    };
+    assert_eq!(cat_of("an error"), (Status::Error, "logStatusError".into()));
+    assert_eq!(cat_of("a fatal"), (Status::Fatal, "logStatusFatal".into()));
+    assert_eq!(
+        cat_of("a discard"),
+        (Status::Discard, "logStatusWarning".into())
+    );
+    assert!(cats.iter().any(|(_, _, m)| m == "fmi2GetReal: a fatal"));
+    let _ = Category::Calls;
+}
+
+use crate::variables::Vr;
+
+/// With the category logCalls on, every call is logged, the hot paths (inputs, fmi2DoStep,
+/// outputs after initialization) included.
+#[test]
+fn log_calls_logs_the_hot_path_calls_too() {
+    let (mut i, log) = ready_kind(Kind::CoSimulation);
+    assert_eq!(
+        i.set_debug_logging(true, &[Some("logCalls".into())]),
+        Status::Ok
+    );
+    let calls = |log: &Collect| -> Vec<String> {
+        log.0
+            .lock()
+            .unwrap()
+            .iter()
+            .filter(|(_, c, _)| c == "logCalls")
+            .map(|(_, _, m)| m.clone())
+            .collect()
+    };
+    let n0 = calls(&log).len();
+    assert_eq!(
+        i.set_real(&[Vr::SRel as u32, Vr::VRel as u32], &[0.01, 0.2]),
+        Status::Ok
+    );
+    assert_eq!(i.do_step(0.0, 0.01), Status::Ok);
+    let mut f = [0.0];
+    assert_eq!(i.get_real(&[Vr::F as u32], &mut f), Status::Ok);
+    assert_eq!(
+        calls(&log)[n0..],
+        ["fmi2SetReal", "fmi2DoStep", "fmi2GetReal"].map(String::from)
+    );
+}
+
+/// Bad values are refused on the input hot path too: a NaN followed by a valid value for the
+/// same input in one call is still a NaN passed in (non-OK status, nothing set).
+#[test]
+fn a_nan_hidden_behind_a_repeated_reference_is_refused() {
+    let (mut i, log) = ready_kind(Kind::CoSimulation);
+    let v = Vr::VRel as u32;
+    assert_eq!(i.set_real(&[v, v], &[f64::NAN, 0.1]), Status::Error);
+    assert!(log.last().contains("v_rel"), "{}", log.last());
+    let (mut i, _) = ready_kind(Kind::CoSimulation);
+    assert_eq!(i.set_real(&[v, v], &[0.3, 0.1]), Status::Ok);
+    let mut x = [0.0];
+    assert_eq!(i.get_real(&[v], &mut x), Status::Ok);
+    assert_eq!(x[0], 0.1, "the last value of a repeated reference counts");
+}
+
+/// fmi2DoStep (section 4.2.2): currentCommunicationPoint must be the FMU's time (the end of the
+/// previous step), the step size >= 0, the end within stopTime; lastSuccessfulTime is the end
+/// of the last step.
+#[test]
+fn do_step_checks_the_communication_point_the_step_size_and_the_stop_time() {
+    let (mut i, log) = ready_kind(Kind::CoSimulation);
+    assert_eq!(i.do_step(0.0, 0.25), Status::Ok);
+    assert_eq!(i.do_step(0.25, 0.25), Status::Ok);
+    assert_eq!(i.last_successful_time(), Ok(0.5));
+    assert_eq!(i.time(), 0.5);
+    assert_eq!(i.do_step(0.75, 0.25), Status::Error);
+    assert!(
+        log.last().contains("currentCommunicationPoint"),
+        "{}",
+        log.last()
+    );
+    let (mut i, log) = ready_kind(Kind::CoSimulation);
+    assert_eq!(i.do_step(0.0, -0.25), Status::Error);
+    assert!(log.last().contains("step size >= 0"), "{}", log.last());
+    assert_eq!(i.time(), 0.0);
+    let (mut i, log) = ready_kind(Kind::CoSimulation);
+    assert_eq!(i.do_step(0.0, f64::INFINITY), Status::Error);
+    assert!(log.last().contains("must be finite"), "{}", log.last());
+    // stopTime given to fmi2SetupExperiment.
+    let (mut i, log) = new(Kind::CoSimulation);
+    assert_eq!(i.setup_experiment(None, 0.0, Some(1.0)), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    assert_eq!(i.do_step(0.0, 0.5), Status::Ok);
+    assert_eq!(i.do_step(0.5, 0.75), Status::Error);
+    assert!(log.last().contains("stopTime"), "{}", log.last());
+    assert_eq!(i.time(), 0.5, "a refused step does not advance the time");
+}
+
+/// Tunable parameters (section 3.2.3, Model Exchange): settable in event mode, not in
+/// continuous-time mode; fixed ones only before fmi2ExitInitializationMode; inputs whenever
+/// fmi2SetReal is allowed.
+#[test]
+fn tunable_parameters_are_refused_in_continuous_time_mode() {
+    let t = tunable();
+    let x = match t.start {
+        Some(Start::Real(s)) => s,
+        _ => unreachable!(),
+    };
+    let (mut i, log) = ready_kind(Kind::ModelExchange);
+    assert_eq!(i.set_real(&[t.vr], &[x]), Status::Ok, "event mode");
+    assert_eq!(i.enter_continuous_time_mode(), Status::Ok);
+    assert_eq!(i.set_real(&[Vr::VRel as u32], &[0.1]), Status::Ok);
+    assert_eq!(i.set_real(&[t.vr], &[x]), Status::Error);
+    assert!(
+        log.last().contains(t.name) && log.last().contains("tunable"),
+        "{}",
+        log.last()
+    );
+    // Outputs and calculated parameters can never be set.
+    let (mut i, log) = new(Kind::CoSimulation);
+    assert_eq!(i.set_real(&[Vr::F as u32], &[1.0]), Status::Error);
+    assert!(log.last().contains("causality output"), "{}", log.last());
+    let (mut i, log) = new(Kind::CoSimulation);
+    assert_eq!(i.set_real(&[Vr::Alpha as u32], &[1.0]), Status::Error);
+    assert!(
+        log.last().contains("causality calculatedParameter"),
+        "{}",
+        log.last()
+    );
+}
