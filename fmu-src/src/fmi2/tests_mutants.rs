@@ -798,3 +798,166 @@ fn tunable_parameters_are_refused_in_continuous_time_mode() {
         log.last()
     );
 }
+
+fn refused_v_bound(relief: bool) -> (f64, f64) {
+    // The largest accepted |v_rel|, by bisection on the exponent through fmi2SetReal.
+    let accepted = |v: f64| {
+        let (mut i, _) = new(Kind::CoSimulation);
+        assert_eq!(i.set_boolean(&[Vr::Relief as u32], &[relief]), Status::Ok);
+        assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+        assert_eq!(i.enter_initialization_mode(), Status::Ok);
+        assert_eq!(i.exit_initialization_mode(), Status::Ok);
+        i.set_real(&[Vr::VRel as u32], &[v]) == Status::Ok
+    };
+    let (mut lo, mut hi) = (1.0f64, 1e300f64);
+    assert!(accepted(lo) && !accepted(hi));
+    while hi / lo > 1.0 + 1e-9 {
+        let mid = lo.sqrt() * hi.sqrt();
+        if accepted(mid) {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    // The bound the message states, for a refused value.
+    let (mut i, log) = new(Kind::CoSimulation);
+    assert_eq!(i.set_boolean(&[Vr::Relief as u32], &[relief]), Status::Ok);
+    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    assert_eq!(i.set_real(&[Vr::VRel as u32], &[-hi * 2.0]), Status::Error);
+    let msg = log.last();
+    let b = msg
+        .split("|v_rel| < ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|x| x.parse::<f64>().ok())
+        .unwrap_or_else(|| panic!("no bound in {msg}"));
+    assert!(msg.starts_with("fmi2SetReal: input v_rel = "), "{msg}");
+    (lo, b)
+}
+
+/// A refused v_rel is reported with the allowed range (the project's rule for bad input): the
+/// stated bound is conservative (every |v_rel| below it is accepted) and not far below the
+/// largest accepted value, found here by bisection, with and without relief valves (measured
+/// on 2026-12-15: 1/2 of it with relief, 1/11.6 without; asserted: at least 1/32).
+#[test]
+fn the_stated_velocity_bound_is_a_tight_conservative_limit() {
+    for relief in [true, false] {
+        let (largest, bound) = refused_v_bound(relief);
+        eprintln!("relief {relief}: largest accepted {largest:e}, stated bound {bound:e}");
+        assert!(bound <= largest, "relief {relief}: {bound:e} > {largest:e}");
+        assert!(
+            bound >= largest / 32.0,
+            "relief {relief}: {bound:e} << {largest:e}"
+        );
+    }
+}
+
+/// The gas force of eqs. (5), (7) with the default parameters, written out again.
+fn gas_force(s: f64) -> f64 {
+    let (v0, ar, p0, gamma) = (1.9e-4, 3.1416e-4, 13.7e5, 1.4f64);
+    let vol = v0 + ar * s;
+    let p30 = -((vol.powf(gamma) - v0.powf(gamma)) / vol.powf(gamma)) * p0;
+    -p30 * ar
+}
+
+/// An input set before initialization is what the outputs are computed from (no stale value),
+/// in initialization mode.
+#[test]
+fn outputs_follow_each_new_input_in_initialization_mode() {
+    let (mut i, _) = new(Kind::CoSimulation);
+    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    for s in [0.01, 0.02, -0.03] {
+        assert_eq!(i.set_real(&[Vr::SRel as u32], &[s]), Status::Ok);
+        let mut f = [0.0];
+        assert_eq!(i.get_real(&[Vr::FGas as u32], &mut f), Status::Ok);
+        let want = gas_force(s);
+        assert!(
+            (f[0] - want).abs() <= 1e-12 * want.abs(),
+            "{s}: {} vs {want}",
+            f[0]
+        );
+    }
+}
+
+/// fmi2SetRealInputDerivatives (section 4.2.1): over the next step the input follows
+/// u(t) = u0 + u'*(t - t0) + u''/2*(t - t0)^2, so at the end of a step of h the input is that
+/// polynomial's value and its first derivative u' + u''*h; with held inputs the dissipated
+/// energy grows by lossPower*h.
+#[test]
+fn inputs_follow_their_derivatives_over_a_step() {
+    let (mut i, _) = ready_kind(Kind::CoSimulation);
+    let (s, v) = (Vr::SRel as u32, Vr::VRel as u32);
+    let (s0, ds, dds, v0, dv, ddv, h) = (0.01, 0.3, -2.0, 0.2, 1.5, -4.0, 0.05);
+    assert_eq!(i.set_real(&[s, v], &[s0, v0]), Status::Ok);
+    assert_eq!(
+        i.set_real_input_derivatives(&[s, s, v, v], &[1, 2, 1, 2], &[ds, dds, dv, ddv]),
+        Status::Ok
+    );
+    assert_eq!(i.do_step(0.0, h), Status::Ok);
+    let mut x = [0.0; 2];
+    assert_eq!(i.get_real(&[s, v], &mut x), Status::Ok);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-14 * b.abs().max(1.0);
+    let (s1, v1) = (
+        s0 + ds * h + 0.5 * dds * h * h,
+        v0 + dv * h + 0.5 * ddv * h * h,
+    );
+    assert!(close(x[0], s1), "{} vs {s1}", x[0]);
+    assert!(close(x[1], v1), "{} vs {v1}", x[1]);
+    // A second step continues with the first derivatives u' + u''*h (the second stay).
+    assert_eq!(i.do_step(h, h), Status::Ok);
+    assert_eq!(i.get_real(&[s, v], &mut x), Status::Ok);
+    let s2 = s1 + (ds + dds * h) * h + 0.5 * dds * h * h;
+    let v2 = v1 + (dv + ddv * h) * h + 0.5 * ddv * h * h;
+    assert!(close(x[0], s2), "{} vs {s2}", x[0]);
+    assert!(close(x[1], v2), "{} vs {v2}", x[1]);
+    // Held inputs (no derivatives): energy += lossPower*h exactly as the rectangle rule.
+    let (mut i, _) = ready_kind(Kind::CoSimulation);
+    assert_eq!(i.set_real(&[s, v], &[0.0, 0.3]), Status::Ok);
+    assert_eq!(i.set_real_input_derivatives(&[s], &[1], &[0.2]), Status::Ok);
+    let mut p = [0.0; 2];
+    assert_eq!(
+        i.get_real(&[Vr::LossPower as u32, Vr::Energy as u32], &mut p),
+        Status::Ok
+    );
+    assert_eq!(p[1], 0.0);
+    // v_rel held, s_rel moving: the loss power depends on v_rel only, so energy = P*h.
+    assert_eq!(i.do_step(0.0, h), Status::Ok);
+    let mut e = [0.0];
+    assert_eq!(i.get_real(&[Vr::Energy as u32], &mut e), Status::Ok);
+    assert!(close(e[0], p[0] * h), "{} vs {}", e[0], p[0] * h);
+    assert!(p[0] > 0.0);
+    assert_eq!(i.get_real(&[s], &mut x[..1]), Status::Ok);
+    assert!(close(x[0], 0.2 * h), "{}", x[0]);
+}
+
+/// A deserialized FMU state must hold finite model data and a valve position of -1, 0 or 1,
+/// even with a correct checksum.
+#[test]
+fn a_state_with_non_finite_model_data_or_a_bad_valve_is_refused() {
+    const G: &str = "{01234567-89ab-cdef-0123-456789abcdef}";
+    let snap = |m: Damper| Snapshot {
+        kind: Kind::CoSimulation,
+        mode: Mode::StepComplete,
+        time: 0.0,
+        stop_time: None,
+        model: m,
+    };
+    let edits: [fn(&mut Damper); 6] = [
+        |d| d.s_rel = f64::NAN,
+        |d| d.v_rel = f64::INFINITY,
+        |d| d.dv[1] = f64::NAN,
+        |d| d.energy = f64::NEG_INFINITY,
+        |d| d.valve = 2,
+        |d| d.reported_valve = -2,
+    ];
+    for (k, e) in edits.iter().enumerate() {
+        let mut d = Damper::default();
+        e(&mut d);
+        let r = state::decode::<Damper>(&state::encode(&snap(d), G), G);
+        assert!(r.is_err(), "edit {k} accepted");
+    }
+    assert!(state::decode::<Damper>(&state::encode(&snap(Damper::default()), G), G).is_ok());
+}
