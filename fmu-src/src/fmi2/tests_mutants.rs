@@ -961,3 +961,73 @@ fn a_state_with_non_finite_model_data_or_a_bad_valve_is_refused() {
     }
     assert!(state::decode::<Damper>(&state::encode(&snap(Damper::default()), G), G).is_ok());
 }
+
+/// Inconsistent or degenerate parameter sets are refused at fmi2ExitInitializationMode with a
+/// message naming the quantity: a rod as wide as the piston (A_R < A_P is required), a derived
+/// value that overflows (lambda with a tiny foot orifice a2) or underflows to 0 (2*sqrt(m*k)).
+#[test]
+fn degenerate_parameter_sets_are_refused_at_exit_initialization() {
+    let ap = match Damper::INFO.lookup(Vr::AP as u32).unwrap().start {
+        Some(Start::Real(x)) => x,
+        _ => unreachable!(),
+    };
+    let cases: [(&[(Vr, f64)], &str); 3] = [
+        (&[(Vr::AR, ap)], "must be smaller than A_P"),
+        (&[(Vr::A2, 1e-300)], "lambda = inf"),
+        (&[(Vr::M, 5e-324), (Vr::K, 1e-10)], "2*sqrt(m*k) = 0"),
+    ];
+    for (set, want) in cases {
+        let (mut i, log) = new(Kind::CoSimulation);
+        for &(vr, x) in set {
+            assert_eq!(i.set_real(&[vr as u32], &[x]), Status::Ok, "{vr:?}");
+        }
+        assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+        assert_eq!(i.enter_initialization_mode(), Status::Ok);
+        assert_eq!(i.exit_initialization_mode(), Status::Error, "{want}");
+        let last = log.last();
+        assert!(
+            last.starts_with("fmi2ExitInitializationMode: ") && last.contains(want),
+            "{want}: {last}"
+        );
+    }
+}
+
+/// A compression beyond the gas volume is refused with the allowed range s_rel > -V0/A_R (the
+/// value computed here from the table's start values); so is one whose gas pressure overflows
+/// (gamma = 100 near that limit), with its own message.
+#[test]
+fn a_refused_displacement_states_the_gas_volume_limit() {
+    let start = |vr: Vr| match Damper::INFO.lookup(vr as u32).unwrap().start {
+        Some(Start::Real(x)) => x,
+        _ => unreachable!(),
+    };
+    let s_min = -start(Vr::V0) / start(Vr::AR);
+    let (mut i, log) = ready_kind(Kind::CoSimulation);
+    assert_eq!(
+        i.set_real(&[Vr::SRel as u32], &[1.5 * s_min]),
+        Status::Error
+    );
+    let last = log.last();
+    let stated: f64 = last
+        .split("s_rel > -V0/A_R = ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|x| x.parse().ok())
+        .unwrap_or_else(|| panic!("{last}"));
+    assert!((stated - s_min).abs() <= 1e-15 * s_min.abs(), "{last}");
+    assert!(last.contains("must be > 0"), "{last}");
+    let (mut i, log) = new(Kind::CoSimulation);
+    assert_eq!(i.set_real(&[Vr::Gamma as u32], &[100.0]), Status::Ok);
+    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    assert_eq!(
+        i.set_real(&[Vr::SRel as u32], &[s_min * (1.0 - 1e-6)]),
+        Status::Error
+    );
+    let last = log.last();
+    assert!(
+        last.contains("pressure overflows") && last.contains(&format!("{s_min}")),
+        "{last}"
+    );
+}
