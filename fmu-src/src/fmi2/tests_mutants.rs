@@ -1031,3 +1031,28 @@ fn a_refused_displacement_states_the_gas_volume_limit() {
         "{last}"
     );
 }
+
+/// The calculated parameters against eqs. (9), (10), (15) and the preload p0*A_R, from the
+/// table's start values.
+#[test]
+fn calculated_parameters_follow_the_papers_formulas() {
+    let start = |vr: Vr| match Damper::INFO.lookup(vr as u32).unwrap().start {
+        Some(Start::Real(x)) => x,
+        Some(Start::Integer(n)) => f64::from(n),
+        _ => unreachable!(),
+    };
+    let (cd1, cd2, n) = (start(Vr::Cd1), start(Vr::Cd2), start(Vr::N));
+    let (a1, a2, ap, ar) = (start(Vr::A1), start(Vr::A2), start(Vr::AP), start(Vr::AR));
+    let lambda = (cd1 / cd2).powi(2) * (n * a1 / a2).powi(2) * (ar / ap).powi(2);
+    let alpha = ap + lambda * ar;
+    let limit = start(Vr::Nu) * start(Vr::K) * start(Vr::XI) / alpha;
+    let preload = start(Vr::P0) * ar;
+    let (mut i, _) = new(Kind::CoSimulation);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    let vrs = [Vr::Lambda, Vr::Alpha, Vr::P12Limit, Vr::FPreload].map(|v| v as u32);
+    let mut x = [0.0; 4];
+    assert_eq!(i.get_real(&vrs, &mut x), Status::Ok);
+    for (got, want) in x.into_iter().zip([lambda, alpha, limit, preload]) {
+        assert!((got - want).abs() <= 1e-14 * want.abs(), "{got} vs {want}");
+    }
+}
