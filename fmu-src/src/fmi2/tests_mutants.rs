@@ -1056,3 +1056,60 @@ fn calculated_parameters_follow_the_papers_formulas() {
         assert!((got - want).abs() <= 1e-14 * want.abs(), "{got} vs {want}");
     }
 }
+
+/// Each output read on its own right after a new input (nothing cached) equals the paper's
+/// formula: eqs. (3), (8) with the valve closed (|v_rel| below the opening velocity), (5), (7),
+/// f = f_gas + f_damp (6), f_rod = f - p0*A_R, lossPower = f_damp*v_rel.
+#[test]
+fn each_output_read_alone_after_a_new_input_equals_the_formula() {
+    let start = |vr: Vr| match Damper::INFO.lookup(vr as u32).unwrap().start {
+        Some(Start::Real(x)) => x,
+        Some(Start::Integer(n)) => f64::from(n),
+        _ => unreachable!(),
+    };
+    let (cd1, cd2, n) = (start(Vr::Cd1), start(Vr::Cd2), start(Vr::N));
+    let (a1, a2, ap, ar) = (start(Vr::A1), start(Vr::A2), start(Vr::AP), start(Vr::AR));
+    let lambda = (cd1 / cd2).powi(2) * (n * a1 / a2).powi(2) * (ar / ap).powi(2);
+    let alpha = ap + lambda * ar;
+    let c = start(Vr::Rho) / (2.0 * n * n * cd1 * cd1) * (ap / a1).powi(2);
+    // Below the valve-opening velocity sqrt(p12_limit/c) of about 0.0095 m/s.
+    let (s, v) = (0.02, -0.005);
+    assert!(v * v * c < start(Vr::Nu) * start(Vr::K) * start(Vr::XI) / alpha);
+    let f_gas = gas_force(s);
+    let f_damp = alpha * c * v * v.abs();
+    let f = f_gas + f_damp;
+    let want = [
+        (Vr::F, f),
+        (Vr::FRod, f - start(Vr::P0) * ar),
+        (Vr::FGas, f_gas),
+        (Vr::FDamp, f_damp),
+        (Vr::P30, -f_gas / ar),
+        (Vr::LossPower, f_damp * v),
+        (Vr::P12, c * v * v.abs()),
+        (Vr::P32, lambda * c * v * v.abs()),
+    ];
+    for (kind, exit) in [
+        (Kind::CoSimulation, false),
+        (Kind::CoSimulation, true),
+        (Kind::ModelExchange, true),
+    ] {
+        let (mut i, _) = new(kind);
+        assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+        assert_eq!(i.enter_initialization_mode(), Status::Ok);
+        if exit {
+            assert_eq!(i.exit_initialization_mode(), Status::Ok);
+        }
+        for (vr, w) in want {
+            // A new input each time: the output is computed afresh.
+            assert_eq!(i.set_real(&[1, 2], &[s + 0.01, v]), Status::Ok);
+            assert_eq!(i.set_real(&[1, 2], &[s, v]), Status::Ok);
+            let mut x = [f64::NAN];
+            assert_eq!(i.get_real(&[vr as u32], &mut x), Status::Ok);
+            assert!(
+                (x[0] - w).abs() <= 1e-12 * w.abs(),
+                "{vr:?}: {} vs {w}",
+                x[0]
+            );
+        }
+    }
+}
