@@ -1113,3 +1113,76 @@ fn each_output_read_alone_after_a_new_input_equals_the_formula() {
         }
     }
 }
+
+/// A serialized state restores every flag combination of the Boolean parameters and the
+/// instance's discrete tracking (through the FMI functions, into another instance).
+#[test]
+fn serialized_states_restore_every_boolean_combination() {
+    for (relief, split) in [(false, false), (true, false), (false, true), (true, true)] {
+        for kind in [Kind::CoSimulation, Kind::ModelExchange] {
+            let (mut a, _) = new(kind);
+            let b_vrs = [Vr::Relief as u32, Vr::ReliefSplit as u32];
+            assert_eq!(a.set_boolean(&b_vrs, &[relief, split]), Status::Ok);
+            assert_eq!(a.setup_experiment(None, 0.0, None), Status::Ok);
+            assert_eq!(a.enter_initialization_mode(), Status::Ok);
+            assert_eq!(a.exit_initialization_mode(), Status::Ok);
+            let h = a.get_fmu_state(None).unwrap();
+            let mut bytes = vec![0u8; a.serialized_size(h).unwrap()];
+            assert_eq!(a.serialize(h, &mut bytes), Status::Ok);
+            let (mut b, _) = new(kind);
+            let h = b.deserialize(&bytes, None).expect("a valid state");
+            assert_eq!(b.set_fmu_state(h), Status::Ok);
+            let mut x = [false; 2];
+            assert_eq!(b.get_boolean(&b_vrs, &mut x), Status::Ok);
+            assert_eq!(x, [relief, split]);
+            assert_eq!(b.model(), a.model(), "{kind:?} {relief} {split}");
+        }
+    }
+}
+
+/// With logValveEvents on, each opening and closing of a relief valve is logged with its
+/// direction, the velocity and, on opening, p12 at the limit (eq. 15).
+#[test]
+fn valve_events_are_logged_with_direction_velocity_and_limit() {
+    let log = Collect::default();
+    let mut i = Instance::new(
+        "t",
+        Kind::CoSimulation,
+        Some(Box::new(log.clone())),
+        false,
+        None,
+    );
+    assert_eq!(
+        i.set_debug_logging(true, &[Some("logValveEvents".into())]),
+        Status::Ok
+    );
+    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    let mut limit = [0.0];
+    assert_eq!(i.get_real(&[Vr::P12Limit as u32], &mut limit), Status::Ok);
+    let v = Vr::VRel as u32;
+    let events = |log: &Collect| -> Vec<String> {
+        log.0
+            .lock()
+            .unwrap()
+            .iter()
+            .filter(|(_, c, _)| c == "logValveEvents")
+            .map(|(_, _, m)| m.clone())
+            .collect()
+    };
+    assert_eq!(i.set_real(&[v], &[0.5]), Status::Ok);
+    assert_eq!(i.do_step(0.0, 0.25), Status::Ok);
+    assert_eq!(i.set_real(&[v], &[-0.5]), Status::Ok);
+    assert_eq!(i.set_real(&[v], &[0.0]), Status::Ok);
+    let l = limit[0];
+    assert_eq!(
+        events(&log),
+        [
+            format!("t = 0 s: rebound relief valve opened (v_rel = 0.5 m/s, p12 = {l} Pa = limit {l} Pa)"),
+            "t = 0.25 s: rebound relief valve closed (v_rel = -0.5 m/s)".to_string(),
+            format!("t = 0.25 s: compression relief valve opened (v_rel = -0.5 m/s, p12 = {} Pa = limit {l} Pa)", -l),
+            "t = 0.25 s: compression relief valve closed (v_rel = 0 m/s)".to_string(),
+        ]
+    );
+}
