@@ -1059,7 +1059,7 @@ fn calculated_parameters_follow_the_papers_formulas() {
 
 /// Each output read on its own right after a new input (nothing cached) equals the paper's
 /// formula: eqs. (3), (8) with the valve closed (|v_rel| below the opening velocity), (5), (7),
-/// f = f_gas + f_damp (6), f_rod = f - p0*A_R, lossPower = f_damp*v_rel.
+/// f = f_gas + f_damp (6), f_rod = f - p0*A_R, lossPower = f_damp*v_rel, beta (12).
 #[test]
 fn each_output_read_alone_after_a_new_input_equals_the_formula() {
     let start = |vr: Vr| match Damper::INFO.lookup(vr as u32).unwrap().start {
@@ -1087,6 +1087,11 @@ fn each_output_read_alone_after_a_new_input_equals_the_formula() {
         (Vr::LossPower, f_damp * v),
         (Vr::P12, c * v * v.abs()),
         (Vr::P32, lambda * c * v * v.abs()),
+        // eq. (12): f_damp / (2*sqrt(m*k)*v_rel)
+        (
+            Vr::Beta,
+            f_damp / (2.0 * (start(Vr::M) * start(Vr::K)).sqrt() * v),
+        ),
     ];
     for (kind, exit) in [
         (Kind::CoSimulation, false),
