@@ -1191,3 +1191,75 @@ fn valve_events_are_logged_with_direction_velocity_and_limit() {
         ]
     );
 }
+
+/// fmi2GetDirectionalDerivative of every Real output with respect to each input equals the
+/// central difference of the outputs read through fmi2GetReal, with the valve closed and open;
+/// in Model Exchange the state energy is a known too (d energy/d energy = 1, the rest 0).
+#[test]
+fn directional_derivatives_of_every_output_equal_central_differences() {
+    let outputs: Vec<u32> = Damper::INFO
+        .variables
+        .iter()
+        .filter(|v| v.causality == Causality::Output && v.ty == Type::Real)
+        .map(|v| v.vr)
+        .collect();
+    let (sv, vv) = (Vr::SRel as u32, Vr::VRel as u32);
+    for (s, v) in [(0.02f64, 0.005f64), (-0.01, -0.3), (0.01, 0.4)] {
+        let (mut i, _) = ready_kind(Kind::CoSimulation);
+        let at = |i: &mut Instance, s: f64, v: f64| {
+            assert_eq!(i.set_real(&[sv, vv], &[s, v]), Status::Ok);
+            let mut y = vec![0.0; outputs.len()];
+            assert_eq!(i.get_real(&outputs, &mut y), Status::Ok);
+            y
+        };
+        for (k, known) in [sv, vv].into_iter().enumerate() {
+            let h = 1e-6 * if k == 0 { s.abs() } else { v.abs() };
+            let (p, m) = if k == 0 {
+                (at(&mut i, s + h, v), at(&mut i, s - h, v))
+            } else {
+                (at(&mut i, s, v + h), at(&mut i, s, v - h))
+            };
+            at(&mut i, s, v);
+            let mut d = vec![0.0; outputs.len()];
+            assert_eq!(
+                i.get_directional_derivative(&outputs, &[known], &[1.0], &mut d),
+                Status::Ok
+            );
+            for (j, &vr) in outputs.iter().enumerate() {
+                let fd = (p[j] - m[j]) / (2.0 * h);
+                let scale = fd.abs().max(d[j].abs()).max(1e-9);
+                assert!(
+                    (d[j] - fd).abs() <= 1e-5 * scale,
+                    "d{vr}/d{known} at ({s}, {v}): {} vs {fd}",
+                    d[j]
+                );
+            }
+        }
+    }
+    let (mut i, _) = ready_kind(Kind::ModelExchange);
+    let e = Vr::Energy as u32;
+    let mut d = vec![0.0; outputs.len()];
+    assert_eq!(
+        i.get_directional_derivative(&outputs, &[e], &[1.0], &mut d),
+        Status::Ok
+    );
+    for (j, &vr) in outputs.iter().enumerate() {
+        assert_eq!(d[j], if vr == e { 1.0 } else { 0.0 }, "d{vr}/d energy");
+    }
+}
+
+/// The valve output (an Integer) read right after a new v_rel in initialization mode follows
+/// eq. (11)'s switch: +1 above the opening velocity sqrt(p12_limit/c), -1 below its negative,
+/// 0 between; n reads back as set.
+#[test]
+fn the_valve_read_alone_follows_the_input() {
+    let (mut i, _) = new(Kind::CoSimulation);
+    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    for (v, want) in [(0.3, 1), (0.001, 0), (-0.3, -1), (0.0, 0), (0.3, 1)] {
+        assert_eq!(i.set_real(&[Vr::VRel as u32], &[v]), Status::Ok);
+        let mut x = [99];
+        assert_eq!(i.get_integer(&[Vr::Valve as u32], &mut x), Status::Ok);
+        assert_eq!(x[0], want, "v_rel = {v}");
+    }
+}
