@@ -1263,3 +1263,21 @@ fn the_valve_read_alone_follows_the_input() {
         assert_eq!(x[0], want, "v_rel = {v}");
     }
 }
+
+/// Setting one input leaves the other as it was (fmi2SetReal changes only the variables it is
+/// given), in both interfaces after initialization.
+#[test]
+fn setting_one_input_keeps_the_other() {
+    for kind in [Kind::CoSimulation, Kind::ModelExchange] {
+        let (mut i, _) = ready_kind(kind);
+        let (s, v) = (Vr::SRel as u32, Vr::VRel as u32);
+        assert_eq!(i.set_real(&[s], &[0.02]), Status::Ok);
+        assert_eq!(i.set_real(&[v], &[-0.004]), Status::Ok);
+        let mut x = [0.0; 2];
+        assert_eq!(i.get_real(&[s, v], &mut x), Status::Ok);
+        assert_eq!(x, [0.02, -0.004]);
+        let mut f = [0.0];
+        assert_eq!(i.get_real(&[Vr::FGas as u32], &mut f), Status::Ok);
+        assert!((f[0] - gas_force(0.02)).abs() <= 1e-12 * f[0].abs());
+    }
+}
