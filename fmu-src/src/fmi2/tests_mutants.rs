@@ -1281,3 +1281,65 @@ fn setting_one_input_keeps_the_other() {
         assert!((f[0] - gas_force(0.02)).abs() <= 1e-12 * f[0].abs());
     }
 }
+
+/// Model Exchange event updates at the switch points themselves (located exactly through the
+/// event indicators, which are v_rel minus the switch point of the current valve position): a
+/// closed valve opens at v_rel = v_open; an open one closes at v_rel = v_open*(1 - 1e-12), not
+/// between; right after each update no indicator is 0 (docs: each then has the sign of the
+/// new valve position). Both directions.
+#[test]
+fn me_event_updates_switch_exactly_at_the_switch_points() {
+    let (mut i, _) = ready_kind(Kind::ModelExchange);
+    let v = Vr::VRel as u32;
+    let z = |i: &mut Instance| {
+        let mut z = [0.0; 2];
+        assert_eq!(i.get_event_indicators(&mut z), Status::Ok);
+        z
+    };
+    let valve = |i: &mut Instance| {
+        let mut x = [9];
+        assert_eq!(i.get_integer(&[Vr::Valve as u32], &mut x), Status::Ok);
+        x[0]
+    };
+    // The value of v_rel (near `guess`) at which indicator `k` is exactly 0.
+    let zero_at = |i: &mut Instance, k: usize, guess: f64| {
+        let mut x = guess;
+        for _ in 0..8 {
+            assert_eq!(i.set_real(&[v], &[x]), Status::Ok);
+            let zk = z(i)[k];
+            if zk == 0.0 {
+                return x;
+            }
+            x -= zk;
+        }
+        panic!("indicator {k} never exactly 0 near {guess}");
+    };
+    for (sign, k) in [(1.0, 0), (-1.0, 1)] {
+        let open = sign as i32;
+        assert_eq!(valve(&mut i), 0);
+        let v_open = zero_at(&mut i, k, sign * 0.01);
+        // Just below the opening point: stays closed.
+        assert_eq!(i.set_real(&[v], &[v_open * (1.0 - 1e-14)]), Status::Ok);
+        assert_eq!(i.new_discrete_states().map(|_| ()), Ok(()));
+        assert_eq!(valve(&mut i), 0, "{sign}: below v_open");
+        // At it: opens, and the indicator of the open valve is not 0.
+        assert_eq!(i.set_real(&[v], &[v_open]), Status::Ok);
+        assert!(i.new_discrete_states().is_ok());
+        assert_eq!(valve(&mut i), open, "{sign}: at v_open");
+        assert_ne!(z(&mut i)[k], 0.0);
+        // Between the closing point and v_open: stays open.
+        assert_eq!(i.set_real(&[v], &[v_open * (1.0 - 0.5e-12)]), Status::Ok);
+        assert!(i.new_discrete_states().is_ok());
+        assert_eq!(valve(&mut i), open, "{sign}: inside the hysteresis");
+        let hold = zero_at(&mut i, k, v_open * (1.0 - 1e-12));
+        assert!(
+            ((v_open - hold) / v_open - 1e-12).abs() < 1e-15,
+            "{hold} vs {v_open}"
+        );
+        assert!(i.new_discrete_states().is_ok());
+        assert_eq!(valve(&mut i), 0, "{sign}: at the closing point");
+        assert_ne!(z(&mut i)[k], 0.0);
+        assert_eq!(i.set_real(&[v], &[0.0]), Status::Ok);
+        assert!(i.new_discrete_states().is_ok());
+    }
+}
