@@ -1343,3 +1343,25 @@ fn me_event_updates_switch_exactly_at_the_switch_points() {
         assert!(i.new_discrete_states().is_ok());
     }
 }
+
+/// Without relief valves (relief = false) the valve never opens, at any velocity, in either
+/// interface.
+#[test]
+fn without_relief_the_valve_stays_closed() {
+    for kind in [Kind::CoSimulation, Kind::ModelExchange] {
+        let (mut i, _) = new(kind);
+        assert_eq!(i.set_boolean(&[Vr::Relief as u32], &[false]), Status::Ok);
+        assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+        assert_eq!(i.enter_initialization_mode(), Status::Ok);
+        assert_eq!(i.exit_initialization_mode(), Status::Ok);
+        for v in [0.5, -0.5, 3.0] {
+            assert_eq!(i.set_real(&[Vr::VRel as u32], &[v]), Status::Ok);
+            if kind == Kind::ModelExchange {
+                assert!(i.new_discrete_states().is_ok());
+            }
+            let mut x = [9];
+            assert_eq!(i.get_integer(&[Vr::Valve as u32], &mut x), Status::Ok);
+            assert_eq!(x[0], 0, "{kind:?} v_rel = {v}");
+        }
+    }
+}
