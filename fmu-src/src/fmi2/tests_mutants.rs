@@ -1365,3 +1365,76 @@ fn without_relief_the_valve_stays_closed() {
         }
     }
 }
+
+/// fmi2GetRealOutputDerivatives (section 4.2.1): the first time derivative of each output along
+/// the inputs' derivatives equals the central difference of the output along that trajectory;
+/// the derivative of energy is lossPower.
+#[test]
+fn output_derivatives_equal_the_time_derivative_along_the_inputs() {
+    let (s, v) = (Vr::SRel as u32, Vr::VRel as u32);
+    for (s0, v0, ds, dv) in [
+        (0.02f64, 0.004f64, 0.3f64, -0.2f64),
+        (-0.01, -0.3, -0.5, 2.0),
+    ] {
+        let (mut i, _) = ready_kind(Kind::CoSimulation);
+        let outs = [Vr::F, Vr::FGas, Vr::FDamp, Vr::P12, Vr::P30, Vr::LossPower].map(|x| x as u32);
+        let at = |i: &mut Instance, t: f64| {
+            assert_eq!(i.set_real(&[s, v], &[s0 + ds * t, v0 + dv * t]), Status::Ok);
+            let mut y = [0.0; 6];
+            assert_eq!(i.get_real(&outs, &mut y), Status::Ok);
+            y
+        };
+        let tau = 1e-7;
+        let (p, m) = (at(&mut i, tau), at(&mut i, -tau));
+        at(&mut i, 0.0);
+        assert_eq!(
+            i.set_real_input_derivatives(&[s, v], &[1, 1], &[ds, dv]),
+            Status::Ok
+        );
+        let mut d = [0.0; 6];
+        assert_eq!(
+            i.get_real_output_derivatives(&outs, &[1; 6], &mut d),
+            Status::Ok
+        );
+        for j in 0..6 {
+            let fd = (p[j] - m[j]) / (2.0 * tau);
+            assert!(
+                (d[j] - fd).abs() <= 1e-5 * fd.abs().max(1e-6),
+                "output {}: {} vs {fd}",
+                outs[j],
+                d[j]
+            );
+        }
+        let mut e = [0.0];
+        assert_eq!(
+            i.get_real_output_derivatives(&[Vr::Energy as u32], &[1], &mut e),
+            Status::Ok
+        );
+        let mut loss = [0.0];
+        assert_eq!(i.get_real(&[Vr::LossPower as u32], &mut loss), Status::Ok);
+        assert_eq!(e[0], loss[0]);
+    }
+}
+
+/// Model Exchange continuous states: energy is set and read back, a non-finite value is
+/// refused, its derivative is lossPower.
+#[test]
+fn me_energy_state_is_set_checked_and_differentiated() {
+    let (mut i, _) = ready_kind(Kind::ModelExchange);
+    assert_eq!(i.set_real(&[Vr::VRel as u32], &[0.2]), Status::Ok);
+    assert_eq!(i.enter_continuous_time_mode(), Status::Ok);
+    assert_eq!(i.set_continuous_states(&[2.5]), Status::Ok);
+    let mut x = [0.0];
+    assert_eq!(i.get_continuous_states(&mut x), Status::Ok);
+    assert_eq!(x[0], 2.5);
+    let mut e = [0.0];
+    assert_eq!(i.get_real(&[Vr::Energy as u32], &mut e), Status::Ok);
+    assert_eq!(e[0], 2.5);
+    let mut dx = [0.0];
+    assert_eq!(i.get_derivatives(&mut dx), Status::Ok);
+    let mut loss = [0.0];
+    assert_eq!(i.get_real(&[Vr::LossPower as u32], &mut loss), Status::Ok);
+    assert_eq!(dx[0], loss[0]);
+    assert!(loss[0] > 0.0);
+    assert_eq!(i.set_continuous_states(&[f64::NAN]), Status::Error);
+}
