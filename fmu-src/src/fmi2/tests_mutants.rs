@@ -1438,3 +1438,30 @@ fn me_energy_state_is_set_checked_and_differentiated() {
     assert!(loss[0] > 0.0);
     assert_eq!(i.set_continuous_states(&[f64::NAN]), Status::Error);
 }
+
+/// The model's part of a state refuses flag bytes out of range (the Boolean parameters and the
+/// tracking flag), located by encoding models that differ in one flag only.
+#[test]
+fn the_damper_part_of_a_state_refuses_flags_out_of_range() {
+    let enc = |d: &Damper| {
+        let mut b = Vec::new();
+        d.encode(&mut b);
+        b
+    };
+    let base = Damper::default();
+    let mut relief = base;
+    relief.params.relief = !base.params.relief;
+    let mut tracking = base;
+    tracking.tracking = !base.tracking;
+    for other in [relief, tracking] {
+        let (a, b) = (enc(&base), enc(&other));
+        let diff: Vec<usize> = (0..a.len()).filter(|&k| a[k] != b[k]).collect();
+        assert_eq!(diff.len(), 1, "one flag byte");
+        assert!(Damper::decode(&a).is_ok() && Damper::decode(&b).is_ok());
+        for bad in [4u8, 0x80, 0xff] {
+            let mut c = a.clone();
+            c[diff[0]] = bad;
+            assert!(Damper::decode(&c).is_err(), "flag byte {bad:#x} accepted");
+        }
+    }
+}
