@@ -715,6 +715,17 @@ fn log_calls_logs_the_hot_path_calls_too() {
         calls(&log)[n0..],
         ["fmi2SetReal", "fmi2DoStep", "fmi2GetReal"].map(String::from)
     );
+    // Also with logCalls as the only category on (the status categories switched off).
+    let status = ["logStatusWarning", "logStatusError", "logStatusFatal"].map(|c| Some(c.into()));
+    assert_eq!(i.set_debug_logging(false, &status), Status::Ok);
+    let n1 = calls(&log).len();
+    assert_eq!(i.set_real(&[Vr::VRel as u32], &[0.1]), Status::Ok);
+    assert_eq!(i.do_step(0.01, 0.01), Status::Ok);
+    assert_eq!(i.get_real(&[Vr::F as u32], &mut f), Status::Ok);
+    assert_eq!(
+        calls(&log)[n1..],
+        ["fmi2SetReal", "fmi2DoStep", "fmi2GetReal"].map(String::from)
+    );
 }
 
 /// Bad values are refused on the input hot path too: a NaN followed by a valid value for the
