@@ -1476,3 +1476,30 @@ fn the_damper_part_of_a_state_refuses_flags_out_of_range() {
         }
     }
 }
+
+/// A step whose dissipated energy would overflow is refused (fmi2Error with the message), and
+/// the energy stays as it was: restored from a state with energy near f64::MAX.
+#[test]
+fn a_step_whose_energy_overflows_is_refused() {
+    let (mut i, log) = ready_kind(Kind::CoSimulation);
+    assert_eq!(i.set_real(&[Vr::VRel as u32], &[0.3]), Status::Ok);
+    let mut model = *i.model();
+    model.energy = 1.79e308;
+    let snap = Snapshot {
+        kind: Kind::CoSimulation,
+        mode: Mode::StepComplete,
+        time: 0.0,
+        stop_time: None,
+        model,
+    };
+    let bytes = state::encode(&snap, i.guid());
+    let h = i.deserialize(&bytes, None).expect("a valid state");
+    assert_eq!(i.set_fmu_state(h), Status::Ok);
+    let mut p = [0.0];
+    assert_eq!(i.get_real(&[Vr::LossPower as u32], &mut p), Status::Ok);
+    assert!(p[0] > 1.0);
+    // lossPower*h of about 1e307 J: the sum overflows.
+    assert_eq!(i.do_step(0.0, 1e307 / p[0]), Status::Error);
+    assert!(log.last().contains("energy overflows"), "{}", log.last());
+    assert_eq!(i.model().energy, 1.79e308);
+}
