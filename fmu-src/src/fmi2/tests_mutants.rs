@@ -1503,3 +1503,20 @@ fn a_step_whose_energy_overflows_is_refused() {
     assert!(log.last().contains("energy overflows"), "{}", log.last());
     assert_eq!(i.model().energy, 1.79e308);
 }
+
+/// The same with a gas volume that allows s_rel = -1 m (V0/A_R > 1 m): setting v_rel alone
+/// keeps s_rel.
+#[test]
+fn setting_one_input_keeps_the_other_with_a_large_gas_volume() {
+    let (mut i, _) = new(Kind::CoSimulation);
+    assert_eq!(i.set_real(&[Vr::V0 as u32], &[1e-3]), Status::Ok);
+    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    let (s, v) = (Vr::SRel as u32, Vr::VRel as u32);
+    assert_eq!(i.set_real(&[s], &[0.02]), Status::Ok);
+    assert_eq!(i.set_real(&[v], &[-0.004]), Status::Ok);
+    let mut x = [0.0; 2];
+    assert_eq!(i.get_real(&[s, v], &mut x), Status::Ok);
+    assert_eq!(x, [0.02, -0.004]);
+}
