@@ -1520,3 +1520,21 @@ fn setting_one_input_keeps_the_other_with_a_large_gas_volume() {
     assert_eq!(i.get_real(&[s, v], &mut x), Status::Ok);
     assert_eq!(x, [0.02, -0.004]);
 }
+
+/// Held inputs (no input derivatives, zero-order hold): each step adds lossPower*h to energy.
+#[test]
+fn held_inputs_add_loss_power_times_the_step_to_energy() {
+    let (mut i, _) = ready_kind(Kind::CoSimulation);
+    assert_eq!(i.set_real(&[Vr::VRel as u32], &[0.3]), Status::Ok);
+    let mut p = [0.0];
+    assert_eq!(i.get_real(&[Vr::LossPower as u32], &mut p), Status::Ok);
+    assert!(p[0] > 0.0);
+    let mut e = [0.0];
+    for (k, h) in [0.01, 0.02, 0.005].into_iter().enumerate() {
+        let before = e[0];
+        assert_eq!(i.do_step(i.time(), h), Status::Ok, "step {k}");
+        assert_eq!(i.get_real(&[Vr::Energy as u32], &mut e), Status::Ok);
+        let want = before + p[0] * h;
+        assert!((e[0] - want).abs() <= 1e-15 * want, "{} vs {want}", e[0]);
+    }
+}
