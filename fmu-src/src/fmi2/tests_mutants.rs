@@ -1484,7 +1484,7 @@ fn a_step_whose_energy_overflows_is_refused() {
     let (mut i, log) = ready_kind(Kind::CoSimulation);
     assert_eq!(i.set_real(&[Vr::VRel as u32], &[0.3]), Status::Ok);
     let mut model = *i.model();
-    model.energy = 1.79e308;
+    model.energy = 1.75e308;
     let snap = Snapshot {
         kind: Kind::CoSimulation,
         mode: Mode::StepComplete,
@@ -1501,7 +1501,7 @@ fn a_step_whose_energy_overflows_is_refused() {
     // lossPower*h of about 1e307 J: the sum overflows.
     assert_eq!(i.do_step(0.0, 1e307 / p[0]), Status::Error);
     assert!(log.last().contains("energy overflows"), "{}", log.last());
-    assert_eq!(i.model().energy, 1.79e308);
+    assert_eq!(i.model().energy, 1.75e308);
 }
 
 /// The same with a gas volume that allows s_rel = -1 m (V0/A_R > 1 m): setting v_rel alone
