@@ -1538,3 +1538,18 @@ fn held_inputs_add_loss_power_times_the_step_to_energy() {
         assert!((e[0] - want).abs() <= 1e-15 * want, "{} vs {want}", e[0]);
     }
 }
+
+/// RFC 3986 (2.1): percent-encodings are case-insensitive in their hex digits; importers send
+/// both cases.
+#[test]
+fn percent_decoding_accepts_lower_and_upper_case_hex() {
+    use super::uri::{file_uri_to_path, percent_decode};
+    assert_eq!(
+        file_uri_to_path("file:///tmp/%c3%a9%2f%7e").as_deref(),
+        Some("/tmp/é/~")
+    );
+    assert_eq!(percent_decode("%C3%A9%2F%7E").as_deref(), Some("é/~"));
+    assert_eq!(percent_decode("%fa%FB").as_deref(), None, "not UTF-8");
+    assert_eq!(percent_decode("%41%62%7a").as_deref(), Some("Abz"));
+    assert_eq!(percent_decode("%g1"), None);
+}
