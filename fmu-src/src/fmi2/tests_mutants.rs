@@ -1553,3 +1553,25 @@ fn percent_decoding_accepts_lower_and_upper_case_hex() {
     assert_eq!(percent_decode("%41%62%7a").as_deref(), Some("Abz"));
     assert_eq!(percent_decode("%g1"), None);
 }
+
+/// The declared ranges exclude their open ends: a positive parameter (rho) and a discharge
+/// coefficient in (0, 1] refuse 0 (fmi2Error, nothing set); Cd1 = 1 is allowed.
+#[test]
+fn open_range_ends_are_refused() {
+    for (vr, x, ok) in [
+        (Vr::Rho, 0.0, false),
+        (Vr::Cd1, 0.0, false),
+        (Vr::Cd1, 1.0, true),
+    ] {
+        let (mut i, log) = new(Kind::CoSimulation);
+        let want = if ok { Status::Ok } else { Status::Error };
+        assert_eq!(i.set_real(&[vr as u32], &[x]), want, "{vr:?} = {x}");
+        if !ok {
+            assert!(
+                log.last().contains("outside its allowed range"),
+                "{}",
+                log.last()
+            );
+        }
+    }
+}
