@@ -217,11 +217,20 @@ fn v_bound(p: &Params, d: &Derived) -> f64 {
     let big = f64::MAX / 4.0;
     let mut bound = f64::INFINITY;
     for dir in &d.dirs {
-        let k = dir.alpha.max(dir.lambda).max(1.0);
+        let k = dir.alpha.max(dir.lambda).max(dir.q_open).max(1.0);
         let sq = (big / (dir.c_p12 * k)).sqrt();
         let cube = (big / (dir.c_p12 * k)).cbrt();
-        let b = if p.relief {
-            sq.min(cube.max(big / dir.cap_open.max(dir.alpha * dir.p12_limit)))
+        let cap = dir.cap_open.max(dir.alpha * dir.p12_limit);
+        let b = if p.relief && dir.q_open == 0.0 {
+            // Eq. (11) as printed: above v_open the force is the constant cap, so only the loss
+            // power cap·v bounds v.
+            sq.min(cube.max(big / cap))
+        } else if p.relief {
+            // The split form (D7): above v_open the force still grows as q·c·v² (the foot
+            // orifice, q = A_R·λ): the loss power q·c·v³ and p32 = λ·c·v² bound v.
+            let loss = (big / (dir.c_p12 * dir.q_open)).cbrt();
+            let p32 = (big / (dir.c_p12 * dir.lambda.max(1.0))).sqrt();
+            loss.min(p32).min(big / cap)
         } else {
             sq.min(cube)
         };
