@@ -6,8 +6,9 @@ tries the instance's `try_*_hot` method without `catch_unwind` (no call logging,
 call), and otherwise calls its guarded general entry (`*_guarded`, which catches panics and makes
 the messages). That is sound only if the hot code cannot panic or allocate: no bounds check, no
 unwrap, no formatting, no call into code that might. This test reads the machine code of the FMU's
-linux64 binary (objdump, readelf, nm from binutils, installed with gcc) and checks that these
-entry points call nothing but
+linux64 release build (objdump, readelf, nm from binutils, installed with gcc; the unstripped
+`target/release` library, as build-fmu packages it on this host: the archives' copies are
+stripped) and checks that these entry points call nothing but
 - `pow` (libm, the gas column),
 - their own guarded entry (`get_real_guarded`, `set_real_guarded`, `do_step_guarded`,
   `set_time_guarded`, `me_array_guarded`),
@@ -24,8 +25,6 @@ import platform
 import re
 import shutil
 import subprocess
-import sys
-import zipfile
 
 import pytest
 
@@ -57,26 +56,29 @@ def _run(*args):
     return subprocess.run(args, check=True, capture_output=True, text=True).stdout
 
 
-def _unpack(fmu, identifier, tmp_path_factory):
-    out = tmp_path_factory.mktemp("hot") / f"{identifier}.so"
-    with zipfile.ZipFile(fmu) as z:
-        out.write_bytes(z.read(f"binaries/linux64/{identifier}.so"))
-    return out
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def _release_library(package, library):
+    """The release build of a model's library, as `cargo run -p build-fmu --release` packages
+    it for linux64 on this host (same rustc, same profile). The copies in the archives are
+    stripped, so the internal symbols this test names are read from this unstripped build;
+    `cargo build` is a no-op when it is up to date."""
+    subprocess.run(["cargo", "build", "-q", "--release", "-p", package], cwd=ROOT, check=True)
+    so = ROOT / "target" / "release" / library
+    assert so.is_file(), so
+    return so
 
 
 @pytest.fixture(scope="module")
-def linux64_so(hd_fmu_path, tmp_path_factory):
-    return _unpack(hd_fmu_path, "HydraulicDamper", tmp_path_factory)
+def linux64_so():
+    return _release_library("hydraulic-damper", "libhydraulic_damper.so")
 
 
 @pytest.fixture(scope="module")
-def vehicle_so(tmp_path_factory):
-    """The vehicle FMU (QuarterCarBody), the second model over the same layer."""
-    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "scripts"))
-    import ssp_tools
-
-    ssp_tools.ensure_built()
-    return _unpack(ssp_tools.VEHICLE_FMU, "QuarterCarBody", tmp_path_factory)
+def vehicle_so():
+    """The vehicle FMU's library (QuarterCarBody), the second model over the same layer."""
+    return _release_library("quarter-car-body", "libquarter_car_body.so")
 
 
 def call_targets(so, function, prefix=False):
