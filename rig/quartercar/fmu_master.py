@@ -197,6 +197,23 @@ def open_fmu(path: str, interface: str, instance_name: str):
 
 
 # --------------------------------------------------------------------------- damper back-ends
+def set_parameters(fmu, variables, params: DamperParams):
+    """Sets every parameter of ``params`` on an instantiated FMU (fmpy's FMI 2.0-shaped calls,
+    or :class:`Fmi3As2`), by type from the modelDescription's ``variables`` (name -> variable);
+    the Reals in one call."""
+    reals, rv = [], []
+    for name, value in params.as_dict().items():
+        var = variables[name]
+        if var.type == "Real":
+            reals.append(var.valueReference)
+            rv.append(float(value))
+        elif var.type == "Integer":
+            fmu.setInteger([var.valueReference], [int(value)])
+        elif var.type == "Boolean":
+            fmu.setBoolean([var.valueReference], [bool(value)])
+    fmu.setReal(reals, rv)
+
+
 class FmuDamper:
     """The HydraulicDamper FMU (FMI 2.0 or 3.0, see :func:`open_fmu`) driven through fmpy's
     FMU2Slave / FMU3Slave, with a low-overhead fast path."""
@@ -231,17 +248,7 @@ class FmuDamper:
         fmu = self.fmu
         if self._initialized:
             fmu.reset()
-        reals, rv = [], []
-        for name, value in params.as_dict().items():
-            var = self.vars[name]
-            if var.type == "Real":
-                reals.append(var.valueReference)
-                rv.append(float(value))
-            elif var.type == "Integer":
-                fmu.setInteger([var.valueReference], [int(value)])
-            elif var.type == "Boolean":
-                fmu.setBoolean([var.valueReference], [bool(value)])
-        fmu.setReal(reals, rv)
+        set_parameters(fmu, self.vars, params)
         fmu.setupExperiment(startTime=start_time)
         fmu.enterInitializationMode()
         fmu.exitInitializationMode()

@@ -36,7 +36,7 @@ from scipy.integrate import solve_ivp
 
 from .bump import TransientResult, peaks_of
 from .damper_ref import DamperParams
-from .fmu_master import FmuDamper, default_fmu_path, open_fmu
+from .fmu_master import FmuDamper, default_fmu_path, open_fmu, set_parameters
 from .model import Bump, QuarterCar
 
 
@@ -121,17 +121,7 @@ class MeDamper:
         fmu = self.fmu
         if self._initialized:
             fmu.reset()
-        reals, rv = [], []
-        for name, value in params.as_dict().items():
-            var = self.vars[name]
-            if var.type == "Real":
-                reals.append(var.valueReference)
-                rv.append(float(value))
-            elif var.type == "Integer":
-                fmu.setInteger([var.valueReference], [int(value)])
-            elif var.type == "Boolean":
-                fmu.setBoolean([var.valueReference], [bool(value)])
-        fmu.setReal(reals, rv)
+        set_parameters(fmu, self.vars, params)
         fmu.setupExperiment(startTime=start_time)
         fmu.enterInitializationMode()
         fmu.setReal([self.vr("s_rel"), self.vr("v_rel")], [s_rel, v_rel])
