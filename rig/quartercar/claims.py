@@ -83,6 +83,24 @@ def _bands(grid, sel):
 CLAIM_KEYS = ("T_vel_peak", "T_disp_peak", "T_vel", "T_disp")
 
 
+def has_no_steady_state(row) -> bool:
+    """A computed row without a steady response: not steady after t_max, or bottomed out (the
+    response grew until the gas volume closed). Its amplitudes are those of its last window, which
+    depend on the whole history (the last bits of the arithmetic included), so the claims take
+    its transmissibilities as unbounded (+inf) and never compare its numbers."""
+    return not row["steady"] and not str(row.get("status", "")).startswith("failed")
+
+
+def bounded(rows):
+    """The rows with the transmissibilities of every row without a steady state set to +inf."""
+    return [{**r, **{k: math.inf for k in CLAIM_KEYS}} if has_no_steady_state(r) else r for r in rows]
+
+
+def _v(x):
+    """A transmissibility as the claims print it: 3 significant digits, or "unbounded"."""
+    return "unbounded" if math.isinf(x) else f"{x:.3g}"
+
+
 class FailedPoints(ValueError):
     """Raised when claims are asked for over sweep points that failed (no numbers to compare)."""
 
@@ -116,11 +134,18 @@ def evaluate(qc: dict, bumps: dict, bump_t_after: float = 0.09):
     check_rows(qc, bumps)
     out = []
 
-    def add(claim, paper, measured, holds, key):
-        out.append({"claim": claim, "paper": paper, "measured": measured, "holds": bool(holds), "key": key})
+    def add(claim, paper, measured, holds, key, uses=()):
+        """uses: the relief cases' rows the claim rests on; if one has no steady state, the claim
+        is marked (``unsteady``): its verdict stands, its numbers are not reproducible."""
+        unsteady = sorted({r["freq_hz"] for r in uses if has_no_steady_state(r)})
+        out.append({"claim": claim, "paper": paper, "measured": measured, "holds": bool(holds), "key": key,
+                    "unsteady": unsteady})
 
+    raw = {n: qc[n] for n in ("qc_mod_n2_nu0.7", "qc_mod_n2_nu1.0", "qc_mod_n2_nu1.5")}
     c2, c4 = qc["qc_conv_n2"], qc["qc_conv_n4"]
-    m07, m10, m15 = qc["qc_mod_n2_nu0.7"], qc["qc_mod_n2_nu1.0"], qc["qc_mod_n2_nu1.5"]
+    m07, m10, m15 = (bounded(raw[n]) for n in raw)
+    r07, r10, r15 = raw.values()
+    grid = sorted(r["freq_hz"] for r in m10)
     for key, name in (("T_vel_peak", "velocity"), ("T_disp_peak", "displacement")):
         lm = local_maxima(c2, key)
         add(f"conventional n=2 has two transmissibility peaks ({name})", "Fig. 6",
@@ -136,24 +161,24 @@ def evaluate(qc: dict, bumps: dict, bump_t_after: float = 0.09):
     f_ok, _ = low_frequency_agreement(c2, m10, "T_vel_peak")
     add("modified (n=2, ν=1) equals conventional at low frequency", "Fig. 6",
         f"identical within 0.1 % from 0.5 Hz up to {f_ok:.2f} Hz (relief valve closed)",
-        f_ok is not None and f_ok >= 0.9, "modified_equals_conventional_at_low_frequency")
+        f_ok is not None and f_ok >= 0.9, "modified_equals_conventional_at_low_frequency",
+        [r for r in r10 if f_ok is None or r["freq_hz"] <= f_ok])
     (_, m1), (fm2, m2) = split_peaks(m10, "T_vel_peak")
+    no_ss = [r["freq_hz"] for r in r10 if has_no_steady_state(r) and r["freq_hz"] >= F_SPLIT]
     add("modified lowers the second (high-frequency) velocity-transmissibility peak", "Fig. 6",
-        f"max for f ≥ {F_SPLIT} Hz: conventional {v2:.3g} at {f2:.2f} Hz, modified {m2:.3g} at {fm2:.2f} Hz"
+        f"max for f ≥ {F_SPLIT} Hz: conventional {v2:.3g} at {f2:.2f} Hz, modified {_v(m2)}"
+        + (f" at {fm2:.2f} Hz" if not no_ss else "")
         + "".join(f"; modified wheel-hop peak {v:.3g} at {f:.2f} Hz" for f, v in local_maxima(m10, "T_vel_peak")
-                  if f > 5.0)
-        + "".join(f"; not steady after t_max (undamped wheel-hop resonance) at "
-                  + ", ".join(f"{r['freq_hz']:.2f} Hz (T={r['T_vel_peak']:.3g})" for r in m10
-                              if not r["steady"] and r["freq_hz"] > F_SPLIT)
-                  for _ in [0] if any(not r["steady"] and r["freq_hz"] > F_SPLIT for r in m10)),
-        m2 < v2, "modified_lowers_second_peak")
+                  if f > 5.0 and not math.isinf(v))
+        + (f"; no steady response (almost undamped wheel-hop resonance) at {_bands(grid, no_ss)}" if no_ss else ""),
+        m2 < v2, "modified_lowers_second_peak", [r for r in r10 if r["freq_hz"] >= F_SPLIT])
     hf = [r for r in c2 if r["freq_hz"] >= 4.0]
     hm = [r for r in m10 if r["freq_hz"] >= 4.0]
     worse = [a["freq_hz"] for a, b in zip(hf, hm) if not b["T_vel_peak"] < a["T_vel_peak"]]
     add("modified is superior to conventional at higher frequencies", "Fig. 6 text",
         f"modified lower at {len(hf) - len(worse)} of {len(hf)} frequencies ≥ 4 Hz"
         + (f"; not lower at {_bands([a['freq_hz'] for a in hf], worse)}" if worse else ""),
-        not worse, "modified_better_at_high_frequency")
+        not worse, "modified_better_at_high_frequency", [r for r in r10 if r["freq_hz"] >= 4.0])
     (g1, w1), (g2, w2) = split_peaks(c2, "T_disp_peak")
     (h1, u1), (h2, u2) = split_peaks(c4, "T_disp_peak")
     add("n=4 lowers the second displacement-transmissibility peak", "Fig. 7",
@@ -164,24 +189,26 @@ def evaluate(qc: dict, bumps: dict, bump_t_after: float = 0.09):
         "n4_raises_first_peak")
     (k1_, q1), _ = split_peaks(m10, "T_disp_peak")
     add("modified (n=2, ν=1) controls both peaks better than conventional n=2 and n=4", "Fig. 7 text",
-        f"first peak: modified {q1:.3g} vs n=4 {u1:.3g}; second peak: modified "
-        f"{split_peaks(m10, 'T_disp_peak')[1][1]:.3g} vs n=2 {w2:.3g}",
-        q1 < u1 and split_peaks(m10, "T_disp_peak")[1][1] < w2, "modified_controls_both_peaks")
+        f"first peak: modified {_v(q1)} vs n=4 {u1:.3g}; second peak: modified "
+        f"{_v(split_peaks(m10, 'T_disp_peak')[1][1])} vs n=2 {w2:.3g}",
+        q1 < u1 and split_peaks(m10, "T_disp_peak")[1][1] < w2, "modified_controls_both_peaks", r10)
     (fa, pa), _ = split_peaks(m07, "T_vel_peak")
     (fb, pb), _ = split_peaks(m10, "T_vel_peak")
     (fc, pc), _ = split_peaks(m15, "T_vel_peak")
-    unsteady = [r["freq_hz"] for r in m07 if not r["steady"]]
+    low = [r for r in r07 + r10 + r15 if r["freq_hz"] < F_SPLIT]
     add("low ν (0.7) gives a (very) large resonant peak", "Fig. 8",
-        f"first peak ν=0.7 {pa:.3g} at {fa:.2f} Hz, ν=1.0 {pb:.3g} at {fb:.2f} Hz, ν=1.5 {pc:.3g} at {fc:.2f} Hz"
-        + (f" (ν=0.7 not steady within the time limit at {', '.join(f'{f:.2f}' for f in unsteady)} Hz)"
-           if unsteady else ""), pa > pb, "low_nu_large_resonant_peak")
+        f"first peak ν=0.7 {_v(pa)} at {fa:.2f} Hz, ν=1.0 {_v(pb)} at {fb:.2f} Hz, ν=1.5 {_v(pc)} at {fc:.2f} Hz"
+        + "".join(f"; {nu} has no steady response at {_bands(grid, fs)}" for nu, rr in
+                  (("ν=0.7", r07), ("ν=1.0", r10), ("ν=1.5", r15))
+                  for fs in [[r["freq_hz"] for r in rr if has_no_steady_state(r) and r["freq_hz"] < F_SPLIT]] if fs),
+        pa > pb, "low_nu_large_resonant_peak", low)
     top = max(r["freq_hz"] for r in m10)
     t07 = [r for r in m07 if r["freq_hz"] == top][0]["T_vel_peak"]
     t10 = [r for r in m10 if r["freq_hz"] == top][0]["T_vel_peak"]
     t15 = [r for r in m15 if r["freq_hz"] == top][0]["T_vel_peak"]
     add("lower ν gives lower transmissibility at high frequency", "Fig. 8",
-        f"at {top:.1f} Hz: ν=0.7 {t07:.3g}, ν=1.0 {t10:.3g}, ν=1.5 {t15:.3g}", t07 < t10 < t15,
-        "lower_nu_better_at_high_frequency")
+        f"at {top:.1f} Hz: ν=0.7 {_v(t07)}, ν=1.0 {_v(t10)}, ν=1.5 {_v(t15)}", t07 < t10 < t15,
+        "lower_nu_better_at_high_frequency", [r for r in r07 + r10 + r15 if r["freq_hz"] == top])
     dv = max(abs(r["T_vel_peak"] / r["T_disp_peak"] - 1) for r in c2)
     add("velocity and displacement transmissibilities differ (nonlinear system)", "Fig. 6/7 text",
         f"peak amplitudes: max |T_vel/T_disp − 1| = {dv:.1%} (conventional n=2); the fundamental "
@@ -297,6 +324,19 @@ def side_by_side_header(freqs, overrides, vehicle=(), forms=FORMS):
             "in every column. Definitions of peaks and oscillation counts: docs/rig.md.")
 
 
+#: The mark of a claim that rests on points without a steady response (see :func:`evaluate`).
+UNSTEADY_MARK = "†"
+UNSTEADY_NOTE = (f"{UNSTEADY_MARK}: the claim rests on points without a steady response (not steady after "
+                 "t_max, or bottomed out: the gas volume closed), taken as unbounded; their numbers are the "
+                 "last window's, which depend on the last bits of the arithmetic and differ between machines, "
+                 "the verdict does not (docs/rig.md).")
+
+
+def verdict(c):
+    """A claim's cell: yes / **no**, marked when it rests on points without a steady response."""
+    return ("yes" if c["holds"] else "**no**") + (UNSTEADY_MARK if c.get("unsteady") else "")
+
+
 def side_by_side(results, header="", forms=FORMS):
     """One table, a column per relief form (holds yes/no), the default form's numbers, the counts;
     then the numbers of every form."""
@@ -307,12 +347,14 @@ def side_by_side(results, header="", forms=FORMS):
              + " | ".join(titles[f] for f in ids) + " |", "|---|---|---|---|" + "---|" * len(ids)]
     for i, c in enumerate(first, 1):
         lines.append(f"| {i} | {c['claim']} | {c['paper']} | {c['measured']} | "
-                     + " | ".join("yes" if results[f][i - 1]["holds"] else "**no**" for f in ids) + " |")
+                     + " | ".join(verdict(results[f][i - 1]) for f in ids) + " |")
     lines.append("| | **claims that hold** | | | " + " | ".join(
         f"**{sum(c['holds'] for c in results[f])} of {len(results[f])}**" for f in ids) + " |")
+    if any(c.get("unsteady") for f in ids for c in results[f]):
+        lines += ["", UNSTEADY_NOTE]
     for f in ids[1:]:
         lines += ["", f"## {titles[f]}: our numbers", "", "| # | our number | holds |", "|---|---|---|"]
-        lines += [f"| {i} | {c['measured']} | {'yes' if c['holds'] else '**no**'} |" for i, c in enumerate(results[f], 1)]
+        lines += [f"| {i} | {c['measured']} | {verdict(c)} |" for i, c in enumerate(results[f], 1)]
     return "\n".join(lines) + "\n"
 
 
@@ -324,5 +366,7 @@ def counts(results, forms=FORMS):
 def markdown(claims, header=""):
     lines = [header, "", "| # | claim (paper) | where | our number | holds |", "|---|---|---|---|---|"]
     for i, c in enumerate(claims, 1):
-        lines.append(f"| {i} | {c['claim']} | {c['paper']} | {c['measured']} | {'yes' if c['holds'] else '**no**'} |")
+        lines.append(f"| {i} | {c['claim']} | {c['paper']} | {c['measured']} | {verdict(c)} |")
+    if any(c.get("unsteady") for c in claims):
+        lines += ["", UNSTEADY_NOTE]
     return "\n".join(lines) + "\n"

@@ -138,7 +138,7 @@ def sweep_figure(name, rows, out_dir, fmin=0.5, fmax=FMAX_DEFAULT, dpi=130):
             "disp": "lines: peak amplitude; dotted: fundamental (Fourier) amplitude",
             "p12": "peak |p12| of the steady state (FMU output)"}[qty]
     if any_unsteady:
-        note += "\nopen circles: not steady within the time limit"
+        note += "\nopen circles: no steady response (not steady within the time limit, or bottomed out)"
     if failed:
         note += "\nFAILED (not drawn): " + ", ".join(failed)
     ax.text(0.01, 0.01, note, transform=ax.transAxes, fontsize=7, va="bottom", alpha=0.8)

@@ -398,7 +398,28 @@ _E = (71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 4
 
 
 class _StageFailure(Exception):
-    pass
+    """A stage state outside the model's domain (``domain=True``: the gas volume V0 + A_R*s_rel
+    closes) or with a non-finite relative velocity (``domain=False``)."""
+
+    def __init__(self, domain: bool = True):
+        super().__init__()
+        self.domain = domain
+
+
+class BottomedOut(RuntimeError):
+    """The response left the model's domain: the gas volume V0 + A_R*s_rel closes (the damper
+    bottoms out; erratum 5), at time ``t`` with relative displacement ``s_rel`` (the last accepted
+    state's). A physical outcome, e.g. of an almost undamped resonance growing without bound, not
+    a numerical failure."""
+
+    def __init__(self, t: float, s_rel: float, s_min: float):
+        super().__init__(f"the damper bottoms out at t = {t:.4g} s: s_rel = {s_rel:.4g} m, the gas volume "
+                         f"closes at s_rel = {s_min:.4g} m (V0 + A_R*s_rel -> 0)")
+        self.t, self.s_rel, self.s_min = t, s_rel, s_min
+
+
+class RejectedState(ValueError):
+    """A state given to :meth:`CoSimulation.restart` lies outside the model's domain."""
 
 
 @dataclass
@@ -477,8 +498,10 @@ class CoSimulation:
         xi = road.x(t)
         vi = road.v(t) if self._needs_v else 0.0
         s, v = self.model.rel(y, xi, vi)
-        if not (s > self._s_min) or not math.isfinite(v):
-            raise _StageFailure
+        if not (s > self._s_min):
+            raise _StageFailure(domain=True)
+        if not math.isfinite(v):
+            raise _StageFailure(domain=False)
         f = self.damper.force(s, v)
         self.n_evals += 1
         self._last_sv = (s, v, f)
@@ -505,9 +528,11 @@ class CoSimulation:
         for i in range(1, 7):
             a = A[i]
             yi = [y[j] + h * sum(a[m] * ks[m][j] for m in range(i)) for j in rn]
+        self._domain_failure = False  # whether the last failed stage left the gas volume's domain
             try:
                 ks.append(self._deriv(t + C[i] * h, yi))
-            except _StageFailure:
+            except _StageFailure as e:
+                self._domain_failure = e.domain
                 return None
             if cap:
                 s1, v1, f1 = self._last_sv
@@ -591,7 +616,10 @@ class CoSimulation:
                 self.h = 0.25 * h
                 self._last_sv = self._sv0
                 if self.h < 1e-12:
-                    raise RuntimeError(f"step size underflow at t={t}: gas volume V0 + A_R*s_rel <= 0?")
+                    if self._domain_failure:
+                        s_now = self.model.rel(y, self.road.x(t), 0.0)[0]
+                        raise BottomedOut(t, s_now, self._s_min)
+                    raise RuntimeError(f"step size underflow at t={t}: a stage's relative velocity is not finite")
                 continue
             ks, y_new, err, cmax = res
             if err <= 1.0:
@@ -617,10 +645,17 @@ class CoSimulation:
         return self
 
     def restart(self, y):
-        """Continue from state y at the current time (new trajectory; the FMU time is unchanged)."""
+        """Continue from state y at the current time (new trajectory; the FMU time is unchanged).
+        A state outside the model's domain raises :class:`RejectedState` and changes nothing (the
+        domain is checked before the FMU sees the state)."""
+        try:
+            k1 = self._deriv(self.t, list(y))
+        except _StageFailure as e:
+            raise RejectedState("restart state outside the model's domain"
+                                + (" (gas volume closed)" if e.domain else " (non-finite velocity)")) from None
         self.y = list(y)
         self.traj = Trajectory(out_names=self.record_names)
-        self._k1 = self._deriv(self.t, self.y)
+        self._k1 = k1
         self._append()
 
     def close(self):

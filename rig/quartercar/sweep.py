@@ -20,7 +20,7 @@ from .model import QuarterCar, SDOF
 CASE_COLUMNS = ["case", "label", "model", "n", "relief", "nu", "k", "X_i"]
 RESULT_COLUMNS = ["freq_hz", "steady", "T_disp", "T_disp_peak", "T_vel", "T_vel_peak", "Tu_disp",
                   "Tu_disp_peak", "z_amp", "vrel_amp", "p12_amp", "fdamp_amp", "beta_peak", "beta_eq",
-                  "valve_open_frac", "residual", "amp_change", "n_extrapolations", "t_end",
+                  "valve_open_frac", "residual", "amp_change", "n_extrapolations", "n_extrapolations_rejected", "t_end",
                   "window_periods", "n_steps", "n_rejected", "n_evals", "wall_s", "status"]
 
 
@@ -171,18 +171,27 @@ def failed_points(rows):
     return [r for r in rows if str(r["status"]).startswith("failed")]
 
 
+def bottomed_out_points(rows):
+    """Rows whose response grew until the damper bottomed out (the gas volume closed): an unbounded
+    resonance, a physical outcome (amplitudes of the last period before it; time in ``status``)."""
+    return [r for r in rows if str(r["status"]).startswith("bottomed out")]
+
+
 def unsteady_points(rows):
-    """Rows computed but not steady after t_max (amplitudes of the last window; cause in ``status``)."""
-    return [r for r in rows if not r["steady"] and not str(r["status"]).startswith("failed")]
+    """Rows computed but not steady after t_max (amplitudes of the last window; cause in ``status``);
+    the bottomed-out rows are not among them."""
+    return [r for r in rows if not r["steady"] and not str(r["status"]).startswith(("failed", "bottomed out"))]
 
 
 def problem_report(rows):
-    """One line per failed or not-steady point, with its cause; nothing when all are steady."""
-    bad, uns = failed_points(rows), unsteady_points(rows)
-    if not bad and not uns:
+    """One line per failed, bottomed-out or not-steady point, with its cause; nothing when all are
+    steady."""
+    bad, bot, uns = failed_points(rows), bottomed_out_points(rows), unsteady_points(rows)
+    if not bad and not bot and not uns:
         return []
-    lines = [f"sweep: {len(bad)} failed and {len(uns)} not steady of {len(rows)} points"]
+    lines = [f"sweep: {len(bad)} failed, {len(bot)} bottomed out and {len(uns)} not steady of {len(rows)} points"]
     lines += [f"  FAILED {r['case']} at {r['freq_hz']:g} Hz: {r['status']}" for r in bad]
+    lines += [f"  bottomed out {r['case']} at {r['freq_hz']:g} Hz: {r['status']}" for r in bot]
     lines += [f"  not steady {r['case']} at {r['freq_hz']:g} Hz: {r['status']}" for r in uns]
     return lines
 

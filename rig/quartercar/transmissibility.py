@@ -26,7 +26,7 @@ from dataclasses import dataclass, asdict
 import numpy as np
 
 from .model import Harmonic, harmonic_balance_state
-from .fmu_master import CoSimulation
+from .fmu_master import BottomedOut, CoSimulation, RejectedState
 
 SAMPLES_PER_PERIOD = 256
 
@@ -79,7 +79,10 @@ class SteadyResult:
     n_rejected: int
     n_evals: int
     wall_s: float
-    status: str = ""  # "steady", "not steady after t_max ... (<cause>)" or "failed: <reason>"
+    # "steady", "not steady after t_max ... (<cause>)", "bottomed out at t = ... s: ..." (the response
+    # grew until the gas volume closed: amplitudes of the last period before it) or "failed: <reason>"
+    status: str = ""
+    n_extrapolations_rejected: int = 0  # extrapolated states outside the model's domain, not used
 
     def as_dict(self):
         return asdict(self)
@@ -112,13 +115,25 @@ def mpe_extrapolate(samples, scales):
 
 
 def steady_state(model, damper, f_hz: float, X: float = 1.86e-3, **kw) -> SteadyResult:
-    """Steady-state harmonic response (see :func:`_steady_state`). If the integration leaves the
-    model's domain (gas volume V0 + A_R s_rel -> 0, e.g. an almost undamped resonance growing
-    without bound) the point is returned with NaN amplitudes, steady=False and the reason in
-    ``status``."""
+    """Steady-state harmonic response (see :func:`_steady_state`). If the response leaves the
+    model's domain (the gas volume V0 + A_R s_rel closes: the damper bottoms out, e.g. in an almost
+    undamped resonance growing without bound) the point is returned with steady=False, the
+    amplitudes of the last period before it and ``status = "bottomed out at t = ... s: ..."``. Only
+    a point that could not be computed for a numerical reason is ``"failed: <reason>"`` (NaN
+    amplitudes)."""
     wall0 = time.perf_counter()
     try:
-        return _steady_state(model, damper, f_hz, X, **kw)
+        r = _steady_state(model, damper, f_hz, X, **kw)
+        if r.status.startswith("bottomed out") and r.n_extrapolations > 0:
+            # the extrapolated fixed point is a guess: one that led out of the domain is rejected,
+            # and the point is integrated again from the start without extrapolation
+            first = r.status.split(":", 1)[0]
+            n_ex = r.n_extrapolations
+            r = _steady_state(model, damper, f_hz, X, **{**kw, "accelerate": False})
+            r.status = (f"{r.status} (integrated without extrapolation: after {n_ex} extrapolated restart(s) "
+                        f"the point had {first})")
+            r.wall_s = time.perf_counter() - wall0
+        return r
     except (RuntimeError, ValueError, ZeroDivisionError, OverflowError) as e:
         nan = float("nan")
         vals = {k: nan for k in SteadyResult.__dataclass_fields__}
@@ -156,50 +171,74 @@ def _steady_state(model, damper, f_hz: float, X: float = 1.86e-3, *, tol: float 
     Tw = M * T
     n_settle = max(settle_periods, math.ceil(settle_min / T - 1e-9))
     k = n_settle
-    sim.advance(k * T)
-    strobe = [list(sim.y)]
+    strobe = []
     since = 0  # periods since the last (re)start
     n_extrap = 0
+    n_extrap_rejected = 0
     qidx = [0, 1]  # sprung displacement, velocity
     steady = False
     residual = amp_change = math.inf
     K = nst
-    while True:
-        k += 1
-        since += 1
-        t_now = k * T
-        sim.advance(t_now)
+    bottom = None  # BottomedOut, if the response leaves the model's domain
+    try:
+        sim.advance(k * T)
         strobe.append(list(sim.y))
-        if since >= 2 * M:
-            tq, Y, Yl = _window_metrics(sim.traj, t_now - Tw, t_now, omega, T)
-            tq0, Y0, _ = _window_metrics(sim.traj, t_now - 2 * Tw, t_now - Tw, omega, T)
-            amp, amp0 = half_p2p(Y), half_p2p(Y0)
-            fa, _ = fundamental(tq, Y, omega)
-            fa0, _ = fundamental(tq0, Y0, omega)
-            sc = np.maximum(amp[qidx], 1e-300)
-            residual = float(np.max(np.max(np.abs(Y[:, qidx] - Yl[:, qidx]), axis=0) / sc))
-            cur = np.concatenate([amp[qidx], fa[qidx]])
-            prev = np.concatenate([amp0[qidx], fa0[qidx]])
-            amp_change = float(np.max(np.abs(cur - prev) / np.maximum(np.abs(cur), 1e-300)))
-            if residual < tol and amp_change < tol:
-                steady = True
+        while True:
+            k += 1
+            since += 1
+            t_now = k * T
+            sim.advance(t_now)
+            strobe.append(list(sim.y))
+            if since >= 2 * M:
+                tq, Y, Yl = _window_metrics(sim.traj, t_now - Tw, t_now, omega, T)
+                tq0, Y0, _ = _window_metrics(sim.traj, t_now - 2 * Tw, t_now - Tw, omega, T)
+                amp, amp0 = half_p2p(Y), half_p2p(Y0)
+                fa, _ = fundamental(tq, Y, omega)
+                fa0, _ = fundamental(tq0, Y0, omega)
+                sc = np.maximum(amp[qidx], 1e-300)
+                residual = float(np.max(np.max(np.abs(Y[:, qidx] - Yl[:, qidx]), axis=0) / sc))
+                cur = np.concatenate([amp[qidx], fa[qidx]])
+                prev = np.concatenate([amp0[qidx], fa0[qidx]])
+                amp_change = float(np.max(np.abs(cur - prev) / np.maximum(np.abs(cur), 1e-300)))
+                if residual < tol and amp_change < tol:
+                    steady = True
+                    break
+            if t_now + T > t_max + 1e-9:
+                if since < 2 * M:  # make sure a window exists for the report
+                    t_now = k * T + (2 * M - since) * T
                 break
-        if t_now + T > t_max + 1e-9:
-            if since < 2 * M:  # make sure a window exists for the report
-                t_now = k * T + (2 * M - since) * T
-            break
-        if accelerate and n_extrap < max_extrapolations and len(strobe) >= K + 2:
-            S = np.asarray(strobe[-(K + 2):])
-            d = np.abs(np.diff(S, axis=0)) / scales
-            slow = d[-1].max() > 0.2 * tol and d[-1].max() > 0.05 * d[0].max()
-            if slow:
-                y_star = mpe_extrapolate(S, scales)
-                if y_star is not None and np.max(np.abs(np.asarray(y_star) - S[-1]) / scales) < 50.0:
-                    sim.restart(y_star)
-                    strobe = [list(y_star)]
-                    since = 0
-                    n_extrap += 1
-    if not steady and since < 2 * M:
+            if accelerate and n_extrap < max_extrapolations and len(strobe) >= K + 2:
+                S = np.asarray(strobe[-(K + 2):])
+                d = np.abs(np.diff(S, axis=0)) / scales
+                slow = d[-1].max() > 0.2 * tol and d[-1].max() > 0.05 * d[0].max()
+                if slow:
+                    y_star = mpe_extrapolate(S, scales)
+                    if y_star is not None and np.max(np.abs(np.asarray(y_star) - S[-1]) / scales) < 50.0:
+                        try:
+                            sim.restart(y_star)
+                        except RejectedState:  # outside the domain: go on integrating without it
+                            n_extrap_rejected += 1
+                            n_extrap += 1  # counts against the budget, so it is not tried forever
+                        else:
+                            strobe = [list(y_star)]
+                            since = 0
+                            n_extrap += 1
+    except BottomedOut as e:
+        bottom = e
+    if bottom is not None:
+        # the amplitudes of the last whole period before the damper bottomed out (a lower bound of
+        # the growing response); the point's status says what happened, and when
+        t_first = sim.traj.t[0]
+        t1 = math.floor((bottom.t + 1e-12) / T) * T
+        if t1 - T < t_first:  # no whole period recorded since the last restart: what there is
+            t1 = bottom.t
+        M, Tw = 1, min(T, t1 - t_first)
+        tq = t1 - Tw + Tw * np.arange(SAMPLES_PER_PERIOD) / SAMPLES_PER_PERIOD
+        t_tr, y_tr, yd_tr, _ = sim.traj.arrays()
+        Y = hermite(t_tr, y_tr, yd_tr, tq)
+        amp = half_p2p(Y)
+        fa, _ = fundamental(tq, Y, omega)
+    elif not steady and since < 2 * M:
         sim.advance(t_now)
         tq, Y, Yl = _window_metrics(sim.traj, t_now - Tw, t_now, omega, T)
         amp = half_p2p(Y)
@@ -229,6 +268,10 @@ def _steady_state(model, damper, f_hz: float, X: float = 1.86e-3, *, tol: float 
     open_frac = float(np.mean(outs[:, 3] != 0))
     if steady:
         status = "steady"
+    elif bottom is not None:
+        status = (f"bottomed out at t = {bottom.t:.4g} s: the response grew until the gas volume closed "
+                  f"(s_rel = {bottom.s_rel:.4g} m; V0 + A_R*s_rel -> 0), an unbounded resonance; amplitudes of "
+                  f"the last period before it (sprung displacement {amp[0]:.3g} m)")
     else:
         status = (f"not steady after t_max = {t_max:g} s (periodicity residual {residual:.2g}, amplitude "
                   f"change {amp_change:.2g}, tolerance {tol:g})")
@@ -246,7 +289,8 @@ def _steady_state(model, damper, f_hz: float, X: float = 1.86e-3, *, tol: float 
         p12_amp=float(np.max(np.abs(outs[:, 0]))), fdamp_amp=float(np.max(np.abs(outs[:, 1]))),
         beta_peak=float(abs(outs[jpk, 2])), beta_eq=float(beta_eq),
         valve_open_frac=open_frac,
-        residual=residual, amp_change=amp_change, n_extrapolations=n_extrap,
+        residual=residual, amp_change=amp_change, n_extrapolations=n_extrap - n_extrap_rejected,
+        n_extrapolations_rejected=n_extrap_rejected,
         n_steps=sim.n_accepted, n_rejected=sim.n_rejected, n_evals=sim.n_evals,
         wall_s=time.perf_counter() - wall0,
         status=status)

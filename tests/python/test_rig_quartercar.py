@@ -26,7 +26,8 @@ from quartercar.bump import transient
 from quartercar.fmu_master import FmuDamper
 from quartercar.model import Bump, QuarterCar, SDOF
 from quartercar.reference import BumpRoad, QuarterCarRef, SdofRef, reference_steady_state, reference_transient
-from quartercar.sweep import by_case, conventional, failed_points, modified, problem_report, sweep, unsteady_points
+from quartercar.sweep import (bottomed_out_points, by_case, conventional, failed_points, modified, problem_report,
+                              sweep, unsteady_points)
 from quartercar.figures import quartercar_cases, bump_cases
 from quartercar.transmissibility import steady_state
 
@@ -131,6 +132,81 @@ def test_a_wrong_vehicle_force_in_the_rig_is_caught(damper, monkeypatch, case):
             test_rig_transmissibility_matches_reference(damper, "conventional n=2", conventional(2), f)
 
 
+# --------------------------------------------------------------------------- the model's domain
+def test_a_restart_outside_the_domain_is_rejected_and_changes_nothing(damper):
+    """An extrapolated state with the gas volume closed (s_rel <= -V0/A_R) is refused before the
+    FMU sees it; the integration goes on from where it was."""
+    from quartercar.fmu_master import CoSimulation, RejectedState
+    from quartercar.model import Harmonic
+    p = modified(2, 1.0)
+    damper.configure(p)
+    sim = CoSimulation(QuarterCar(), Harmonic.from_hz(3.0, p.X_i), damper)
+    sim.advance(0.1)
+    before = (sim.t, list(sim.y), len(sim.traj.t), sim.n_evals)
+    s_closed = -1.01 * p.V0 / p.A_R
+    with pytest.raises(RejectedState, match="outside the model's domain"):
+        sim.restart([s_closed, 0.0, 0.0, 0.0])  # x - x1 = s_rel below the closed gas volume
+    assert (sim.t, list(sim.y), len(sim.traj.t), sim.n_evals) == before
+    sim.advance(0.2)
+    assert sim.t == pytest.approx(0.2, abs=1e-12)
+
+
+def test_a_response_growing_until_the_gas_volume_closes_is_bottomed_out_not_failed(damper):
+    """Eq. (11) as printed caps the damping force at 29.8 N; a 50 mm harmonic input at the body
+    resonance (k_s*X = 800 N) drives s_rel to the closed gas volume (-V0/A_R = -0.6 m) within
+    seconds: a physical outcome with its own status (time, s_rel), finite amplitudes of the last
+    period, never a failure."""
+    p = modified(2, 1.0, reliefSplit=False)
+    damper.configure(p)
+    r = steady_state(QuarterCar(), damper, 1.3, 0.05).as_dict()
+    m = re.match(r"bottomed out at t = ([0-9.e+-]+) s: .*s_rel = ([0-9.e+-]+) m", r["status"])
+    assert m, r["status"]
+    t_b, s_b = float(m.group(1)), float(m.group(2))
+    assert 0.0 < t_b < 60.0 and r["t_end"] == pytest.approx(t_b, rel=1e-3)
+    assert -p.V0 / p.A_R < s_b < -0.9 * p.V0 / p.A_R  # at the closing gas volume
+    assert not r["steady"] and all(np.isfinite(r[k]) for k in C.CLAIM_KEYS)
+    assert bottomed_out_points([r]) == [r] and failed_points([r]) == [] and unsteady_points([r]) == []
+    assert C.has_no_steady_state(r) and math.isinf(C.bounded([r])[0]["T_vel_peak"])
+
+
+@pytest.mark.parametrize("nu,f_hz", [(0.7, 11.2), (1.0, 11.2), (1.5, 11.15)])
+def test_the_printed_forms_wheel_hop_points_end_with_a_status(fmu, nu, f_hz, tmp_path):
+    """The three eq. (11) wheel-hop points that raised or failed on some CPUs: each ends with rc 0 and
+    a status (not steady, or bottomed out), never a traceback or a failure."""
+    out = tmp_path / "rows.csv"
+    p = subprocess.run([sys.executable, "-m", "quartercar", "sweep", "--fmu", fmu, "--case", f"mod:n=2,nu={nu}",
+                        "--set", "reliefSplit=false", "--freqs", str(f_hz), "--workers", "1", "--no-progress",
+                        "--out", str(out)], capture_output=True, text=True, timeout=300,
+                       env={**os.environ, "PYTHONPATH": os.path.join(ROOT, "rig")})
+    assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr
+    from quartercar.sweep import read_csv
+    (row,) = read_csv(str(out))
+    assert row["status"].startswith(("not steady after t_max", "bottomed out at t = ")), row["status"]
+    assert row["case"] in p.stderr and row["status"] in p.stderr
+
+
+def test_the_claims_take_a_point_without_a_steady_state_as_unbounded_and_mark_the_claim(claims_data):
+    """A relief point that is not steady, or bottomed out, enters the claims as unbounded: the verdicts
+    of eq. (11)'s column are the same whichever of the two it is (its fate near the wheel hop
+    depends on the CPU's last bits), and the claims that rest on it are marked."""
+    rows, bumps, results = claims_data
+    eq11 = C.form_view(by_case(rows), "eq11")
+    base = C.evaluate(eq11, C.form_view(bumps, "eq11"))
+    assert [c["holds"] for c in base] == [c["holds"] for c in results["eq11"]]
+    marked = {c["key"] for c in base if c["unsteady"]}
+    assert {"modified_lowers_second_peak", "modified_better_at_high_frequency",
+            "modified_controls_both_peaks"} <= marked
+    assert not [c for c in results["split"] if c["unsteady"]], "the split form is steady at every point"
+    for status in ("bottomed out at t = 3.2 s: planted", "not steady after t_max = 60 s (planted)"):
+        flipped = {n: [dict(r) for r in rr] for n, rr in eq11.items()}
+        for r in flipped["qc_mod_n2_nu1.0"]:
+            if 10.9 <= r["freq_hz"] <= 11.4:
+                r.update(steady=False, status=status, T_vel_peak=0.5, T_disp_peak=0.5, T_vel=0.5, T_disp=0.5)
+        got = C.evaluate(flipped, C.form_view(bumps, "eq11"))
+        assert [c["holds"] for c in got] == [c["holds"] for c in base], status
+        assert "unbounded" in next(c for c in got if c["key"] == "modified_lowers_second_peak")["measured"]
+
+
 # --------------------------------------------------------------------------- the paper's claims
 # The claims are computed exactly as `python -m quartercar claims --out docs/claims.md` computes
 # them (quartercar.claims.compute): the CLI's default frequency grid (61 log-spaced points 0.5-20 Hz
@@ -169,13 +245,13 @@ FAILS = {
     "eq11": {
         "second_peak_is_unsprung_resonance": _LOCKED,
         "modified_lowers_second_peak":
-            "the relief limit ν·k_s·X_i = 29.8 N leaves the wheel-hop resonance almost undamped: "
-            "modified 5.07 at 11.20 Hz (not steady after 60 s) vs conventional 2.73 at 3.80 Hz",
+            "the relief limit ν·k_s·X_i = 29.8 N leaves the wheel-hop resonance almost undamped: no steady "
+            "response (unbounded) around 11.1-11.3 Hz vs the conventional peak 2.73 at 3.80 Hz",
         "modified_better_at_high_frequency":
-            "modified lower at 25 of 38 frequencies >= 4 Hz; not at 10.81-11.50 Hz (its own, almost undamped "
-            "wheel-hop peak)",
+            "not lower at 10.81-11.50 Hz (its own, almost undamped wheel-hop peak, with no steady response "
+            "around 11.1-11.3 Hz)",
         "modified_controls_both_peaks":
-            "first displacement peak modified 2.24 vs n=4 2.15; second (wheel-hop) peak modified 25.3 vs n=2 2.73",
+            "second (wheel-hop) displacement peak unbounded (no steady response) vs conventional n=2 2.73",
         "bump_sprung_less_oscillatory":
             "with the 29.8 N relief force limit the modified sprung response has 23 extrema vs 14",
         "bump_unsprung_slightly_larger": "the modified unsprung peak is 63 % larger (0.2554 m vs 0.1568 m)",
@@ -221,21 +297,27 @@ def test_claim(claims, form, key):
 
 
 def test_paper_sweeps_have_no_failed_points(claims_data):
-    """Every point of the paper's sweeps is computed; the not-steady ones are all relief-limited
-    (valve open most of the time: the damping force is capped at ν·k·X_i), and say so."""
+    """Every point of the paper's sweeps is computed; the points without a steady response are all
+    relief-limited, in eq. (11) as printed (its 29.8 N cap leaves the wheel hop almost undamped):
+    not steady after t_max with the valve open most of the time, or bottomed out (the response grew
+    until the gas volume closed), each saying so; the split form is steady everywhere."""
     rows = claims_data[0]
     shared = [c for c in quartercar_cases() if c.name in C.SHARED_CASES]  # conventional: one column for all
     n_cases = len(shared) + (len(quartercar_cases()) - len(shared)) * len(C.FORMS)
     assert len(rows) == n_cases * len(CLI_FREQS)
     assert failed_points(rows) == [], "\n".join(problem_report(rows))
-    uns = unsteady_points(rows)
+    uns, bot = unsteady_points(rows), bottomed_out_points(rows)
     for r in uns:
         assert r["relief"] and r["valve_open_frac"] > 0.5 and "relief valve open" in r["status"], r
         assert all(np.isfinite(r[k]) for k in C.CLAIM_KEYS), r
-    # the conventional dampers are steady everywhere
-    assert not [r for r in uns if not r["relief"]]
+    for r in bot:
+        assert r["relief"] and not r["steady"] and re.match(r"bottomed out at t = [0-9.e+-]+ s: ", r["status"]), r
+        assert all(np.isfinite(r[k]) for k in C.CLAIM_KEYS), r
+    # the conventional dampers and the split form are steady everywhere
+    assert not [r for r in uns + bot if not r["relief"] or not r["case"].startswith(("eq11:", "eq11_kt:"))]
     report = problem_report(rows)
-    assert len(report) == 1 + len(uns) and all(f"{r['freq_hz']:g} Hz" in "\n".join(report) for r in uns)
+    assert len(report) == 1 + len(uns) + len(bot)
+    assert all(f"{r['case']} at {r['freq_hz']:g} Hz" in "\n".join(report) for r in uns + bot)
 
 
 def test_claims_refuse_failed_points(claims_data):
@@ -252,17 +334,72 @@ def _table(lines):
     return [ln for ln in lines if re.match(r"\| (\d+ )?\|", ln)]
 
 
+_NUMBER = re.compile(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+
+
+def _same_up_to_last_digit(a: str, b: str) -> bool:
+    """The same text, each number with decimals the same within one unit of its last printed digit
+    (a value on a rounding boundary may print one digit apart on another CPU); whole numbers
+    (counts) exactly."""
+    if _NUMBER.sub("#", a) != _NUMBER.sub("#", b):
+        return False
+    for x, y in zip(_NUMBER.findall(a), _NUMBER.findall(b)):
+        if not any(ch in x + y for ch in ".e"):
+            if x != y:
+                return False
+            continue
+        digits = len(x.split("e")[0].split(".")[1]) if "." in x.split("e")[0] else 0
+        exp = int(x.split("e")[1]) if "e" in x else 0
+        if abs(float(x) - float(y)) > 1.0001 * 10.0 ** (exp - digits):
+            return False
+    return True
+
+
+def _cells(line, n_head, n_tail):
+    """A table row -> (first n_head cells, the middle text, last n_tail cells); the middle text (a
+    measured number's text) may itself hold '|' (as in |T_vel/T_disp - 1|)."""
+    c = line.strip().split("|")[1:-1]
+    mid = len(c) - n_tail
+    return [x.strip() for x in c[:n_head]], "|".join(c[n_head:mid]).strip(), [x.strip() for x in c[mid:]]
+
+
+def test_same_up_to_last_digit_compares_what_it_should():
+    assert _same_up_to_last_digit("peak 0.1496 m at 3.80 Hz", "peak 0.1497 m at 3.80 Hz")
+    assert not _same_up_to_last_digit("peak 0.1496 m at 3.80 Hz", "peak 0.1498 m at 3.80 Hz")
+    assert not _same_up_to_last_digit("peak 0.1496 m", "peak 0.1496 s")
+    assert not _same_up_to_last_digit("25 of 38", "24 of 38")
+    assert _same_up_to_last_digit("1.2e-05", "1.3e-05") and not _same_up_to_last_digit("1.2e-05", "1.4e-05")
+
+
 def test_docs_claims_md_matches_the_cli(claims_data):
     """docs/claims.md (header, the side-by-side table and every column's numbers) and the README's
-    claims table and counts are what `python -m quartercar claims` writes."""
+    claims table and counts are what `python -m quartercar claims` writes: every verdict (and its
+    mark of a claim resting on points without a steady response) exactly, every number of the
+    other claims within one unit of its last digit; the marked claims' numbers are the last window
+    of a response that is not steady, which differ between CPUs, so only their verdicts are compared."""
     results = claims_data[2]
     want = C.side_by_side(results, C.side_by_side_header(CLI_FREQS, {})).splitlines()
     docs = (pathlib.Path(ROOT) / "docs" / "claims.md").read_text().splitlines()
-    assert docs[:len(want)] == want, "docs/claims.md differs from `python -m quartercar claims`; regenerate it"
+    regen = "docs/claims.md differs from `python -m quartercar claims`; regenerate it"
+    assert len(docs) > len(want) and docs[:2] == want[:2], regen
+    ids = [f for f, _, _ in C.FORMS]
+    marked = {(f, i) for f in ids for i, c in enumerate(results[f], 1) if c["unsteady"]}
+    section, main = ids[0], True  # the side-by-side table first, then one section per other form
+    for n, (d, w) in enumerate(zip(docs[:len(want)], want)):
+        if w.startswith("## "):
+            section, main = next(f for f, t, _ in C.FORMS if w == f"## {t}: our numbers"), False
+        if not re.match(r"\| \d+ \|", w):
+            assert d == w, f"{regen} (line {n + 1})"
+            continue
+        head, tail = (3, len(ids)) if main else (1, 1)
+        (dh, dm, dt), (wh, wm, wt) = _cells(d, head, tail), _cells(w, head, tail)
+        i = int(wh[0])
+        assert dh == wh and dt == wt, f"{regen}: claim {i}, {section} (its verdicts)"
+        assert (section, i) in marked or _same_up_to_last_digit(dm, wm), f"{regen}: claim {i}, {section}"
     assert docs[len(want):len(want) + 2] == ["", C.NOTES_MARK], "the hand-written notes follow the generated part"
     readme = (pathlib.Path(ROOT) / "README.md").read_text()
     section = readme.split("### The paper's claims against our model", 1)[1].split("\n## ", 1)[0]
-    summary = _table(want[:want.index(next(ln for ln in want if ln.startswith("## ")))])
+    summary = _table(docs[:docs.index(next(ln for ln in docs if ln.startswith("## ")))])
     assert len(summary) == len(CLAIM_KEYS) + 1
     assert _table(section.splitlines()) == summary, "README's claims table differs from docs/claims.md"
     n = C.counts(results)
