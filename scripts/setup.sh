@@ -11,6 +11,7 @@ for pkg in libclang-dev valgrind; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need+=("$pkg")
 done
 if [ ${#need[@]} -gt 0 ]; then
+  echo "== setup: installing Debian packages ${need[*]} (apt-get, about a minute)"
   SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need[@]}"
@@ -23,10 +24,14 @@ fi
 stamp=.venv/.requirements.sha256
 want=$(sha256sum requirements.txt | cut -d' ' -f1)
 if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+  echo "== setup: installing the Python packages of requirements.txt into .venv (pip, about 2 minutes; one line per package)"
   .venv/bin/pip install -q --upgrade pip
-  .venv/bin/pip install -q -r requirements.txt
+  # pip's own "Collecting ..." lines show the progress; the long "Requirement already satisfied"
+  # and download-size lines are left out
+  .venv/bin/pip install --progress-bar off -r requirements.txt | { grep --line-buffered -E '^(Collecting|Successfully)' || true; }
   echo "$want" > "$stamp"
 fi
 
 # The FMU.
-cargo run -q -p build-fmu --release
+echo "== setup: building the FMUs and SSP packages (cargo, release; a few minutes on a fresh machine)"
+cargo run -p build-fmu --release 2>&1 | { grep --line-buffered -vE '^\s+(Running|Finished)' || true; }
