@@ -87,8 +87,11 @@ def run_point(case: Case, f_hz: float, fmu_path: str, options: dict | None = Non
 
 
 # --------------------------------------------------------------------------- sweeps
-def _run_points(items, fmu_path, options):
-    """One Dask task: the points [(index, case, frequency), ...] in turn -> [(index, row), ...]."""
+def _run_points(items, fmu, options):
+    """One Dask task: the points [(index, case, frequency), ...] in turn -> [(index, row), ...];
+    fmu: the FMU's path or its shipped bytes (quartercar.cluster)."""
+    from .cluster import local_fmu
+    fmu_path = local_fmu(fmu)
     return [(i, run_point(c, f, fmu_path, options)) for i, c, f in items]
 
 
@@ -105,22 +108,14 @@ def _chunks(order, n_workers):
     return out
 
 
-def _ensure_worker_path():
-    """Local worker processes must import this package: put its parent on PYTHONPATH."""
-    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    pp = os.environ.get("PYTHONPATH", "")
-    if here not in pp.split(os.pathsep):
-        os.environ["PYTHONPATH"] = here + (os.pathsep + pp if pp else "")
-
-
 def sweep(cases, freqs, fmu_path: str, n_workers: int = 1, scheduler: str | None = None,
           progress: bool = True, options: dict | None = None, desc: str = "sweep", report: bool = True):
     """Run all (case, frequency) points; returns rows sorted by case order then frequency.
 
     n_workers <= 1 and no scheduler: serial in this process. Otherwise Dask: a
     ``distributed.LocalCluster`` with ``n_workers`` single-threaded worker processes, or the
-    existing cluster at ``scheduler`` (address ``tcp://host:8786``; the workers must be able to
-    import ``quartercar`` and read ``fmu_path``).
+    existing cluster at ``scheduler`` (address ``tcp://host:8786``), to which the rig and the
+    FMU's bytes are shipped (quartercar.cluster).
 
     report: print every failed or not-steady point with its cause to stderr
     (:func:`problem_report`); failed points keep NaN amplitudes and ``status = "failed: ..."``.
@@ -132,32 +127,21 @@ def sweep(cases, freqs, fmu_path: str, n_workers: int = 1, scheduler: str | None
         for ci, c, f in tqdm(tasks, desc=desc, disable=not progress, file=sys.stderr):
             rows.append((ci, run_point(c, f, fmu_path, options)))
     else:
-        from dask.distributed import Client, LocalCluster, as_completed
-        cluster = None
-        if scheduler:
-            client = Client(scheduler)
-        else:
-            _ensure_worker_path()
-            cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None)
-            client = Client(cluster)
-        try:
+        from dask.distributed import as_completed
+        from .cluster import dask_client
+        with dask_client(n_workers, scheduler, fmu_path) as (client, fmu):
             # high frequencies first; points grouped into chunks of decreasing size
             order = sorted(range(len(tasks)), key=lambda i: -tasks[i][2])
             nw = max(1, sum(client.nthreads().values()))
             futs = {}
             for chunk in _chunks(order, nw):
                 items = [(i, tasks[i][1], tasks[i][2]) for i in chunk]
-                futs[client.submit(_run_points, items, fmu_path, options, pure=False)] = len(items)
+                futs[client.submit(_run_points, items, fmu, options, pure=False)] = len(items)
             with tqdm(total=len(tasks), desc=desc, disable=not progress, file=sys.stderr) as bar:
                 for fut in as_completed(futs):
                     for i, row in fut.result():
                         rows.append((tasks[i][0], row))
                     bar.update(futs[fut])
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
     rows.sort(key=lambda r: (r[0], r[1]["freq_hz"]))
     rows = [r for _, r in rows]
     if report:

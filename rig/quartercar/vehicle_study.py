@@ -74,8 +74,10 @@ def make_road(spec: dict, speed: float | None = None):
     if kind == "iso":
         return roads.iso8608_road(spec.pop("class", "C"), spec.pop("length", 300.0), spec.pop("seed", 0),
                                   spec.pop("lr", "independent"), **spec)
-    if kind == "csv":
-        return roads.road_from_csv(spec["path"], speed=speed)
+    if kind == "csv":  # the file, or its bytes shipped to a cluster's worker (quartercar.cluster)
+        from .cluster import local_file
+        path = local_file(spec["shipped"]) if "shipped" in spec else spec["path"]
+        return roads.road_from_csv(path, speed=speed)
     if kind == "flat":
         return roads.Road.both(roads.FlatTrack(), "flat")
     side = spec.pop("side", "both")
@@ -143,7 +145,11 @@ def road_label(spec: dict) -> str:
     return kind
 
 
-def _run_chunk(items, fmu_path):
+def _run_chunk(items, fmu):
+    """One task: [(index, (case, road, speed, t_end), options, psd), ...] -> [(index, row), ...];
+    fmu: the FMU's path or its shipped bytes (quartercar.cluster)."""
+    from .cluster import local_fmu
+    fmu_path = local_fmu(fmu)
     return [(i, run_point(*args, fmu_path=fmu_path, options=opts, psd=psd)) for i, args, opts, psd in items]
 
 
@@ -152,7 +158,8 @@ def sweep(points, fmu_path: str, n_workers: int = 1, scheduler: str | None = Non
     """points: [(case, road_spec, speed, t_end, options, psd), ...] -> rows in the same order.
 
     Serial for n_workers <= 1 without a scheduler; otherwise a local Dask cluster of n_workers
-    single-threaded processes, or the cluster at ``scheduler`` (tcp://host:8786)."""
+    single-threaded processes, or the cluster at ``scheduler`` (tcp://host:8786), to which the rig
+    and the FMU's bytes are shipped (quartercar.cluster)."""
     from tqdm.auto import tqdm
     items = [(i, (c, rs, v, te), opts, psd) for i, (c, rs, v, te, opts, psd) in enumerate(points)]
     rows = [None] * len(items)
@@ -161,28 +168,20 @@ def sweep(points, fmu_path: str, n_workers: int = 1, scheduler: str | None = Non
             i, row = _run_chunk([it], fmu_path)[0]
             rows[i] = row
         return rows
-    from dask.distributed import Client, LocalCluster, as_completed
-    from .sweep import _ensure_worker_path
-    cluster = None
-    if scheduler:
-        client = Client(scheduler)
-    else:
-        _ensure_worker_path()
-        cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None)
-        client = Client(cluster)
-    try:
+    from dask.distributed import as_completed
+    from .cluster import dask_client, file_blob
+    if scheduler:  # road files travel with the tasks
+        items = [(i, (c, {**rs, "shipped": file_blob(rs["path"])} if rs.get("kind") == "csv" else rs, v, te), o, p)
+                 for i, (c, rs, v, te), o, p in items]
+    with dask_client(n_workers, scheduler, fmu_path) as (client, fmu):
         # longest simulated time first
         order = sorted(range(len(items)), key=lambda i: -items[i][1][3])
-        futs = [client.submit(_run_chunk, [items[i]], fmu_path, pure=False) for i in order]
+        futs = [client.submit(_run_chunk, [items[i]], fmu, pure=False) for i in order]
         with tqdm(total=len(items), desc=desc, disable=not progress, file=sys.stderr) as bar:
             for fut in as_completed(futs):
                 for i, row in fut.result():
                     rows[i] = row
                 bar.update(1)
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
     return rows
 
 
