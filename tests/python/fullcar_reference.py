@@ -22,6 +22,12 @@ GRAV = 9.81
 
 def damper_force(s, v, d):
     """Total damper force f = f_gas + f_damp (paper eqs. 3-11, 15) for one parameter dict d."""
+    f_gas, f_damp = damper_parts(s, v, d)
+    return f_gas + f_damp
+
+
+def damper_parts(s, v, d):
+    """(f_gas, f_damp) of the damper (paper eqs. 3-11, 15) for one parameter dict d."""
     c12 = d["rho"] / (2.0 * d["n"] ** 2 * d["Cd1"] ** 2) * (d["A_P"] / d["a1"]) ** 2  # eq. 3, erratum 1
     lam = (d["Cd1"] / d["Cd2"]) ** 2 * (d["n"] * d["a1"] / d["a2"]) ** 2 * (d["A_R"] / d["A_P"]) ** 2  # eq. 10
     alpha = d["A_P"] + lam * d["A_R"]  # eq. 9
@@ -36,7 +42,7 @@ def damper_force(s, v, d):
     fd = d["A_P"] * p12 + d["A_R"] * p32  # = alpha p12 unless the split form keeps the unlimited p32
     vol = d["V0"] + d["A_R"] * s
     p30 = -(1.0 - (d["V0"] / vol) ** d["gamma"]) * d["p0"]  # eq. 5
-    return -p30 * d["A_R"] + fd  # eqs. 6, 7
+    return -p30 * d["A_R"], fd  # eqs. 7, 8 (their sum is eq. 6)
 
 
 def damper_kinks(d):
@@ -131,6 +137,23 @@ class ReferenceRun:
         qbdd = c.mb_inv @ (c.G.T @ (-fs))
         zudd = (fs + ft) / c.mu
         return np.concatenate([qbd, zud, qbdd, zudd])
+
+    def signals(self, t_eval, Y):
+        """What the KPIs need, computed here from the states Y at times t_eval (not handed over):
+        travel s and rate v per corner, the body accelerations (heave, pitch[, roll]) from the
+        equations of motion, the dynamic tyre force (with lift-off) and f_damp per corner."""
+        c = self.car
+        n = len(t_eval)
+        out = {"s": np.empty((n, c.nc)), "v": np.empty((n, c.nc)), "acc": np.empty((n, c.nb)),
+               "f_tyre": np.empty((n, c.nc)), "f_damp": np.empty((n, c.nc))}
+        for k, (t, y) in enumerate(zip(t_eval, Y)):
+            s, v = self.travel(y)
+            out["s"][k], out["v"][k] = s, v
+            out["acc"][k] = self.rhs(t, y)[c.nb + c.nc:2 * c.nb + c.nc]
+            ft = c.kt * (self.wheel_road(t) - self.split(y)[1])
+            out["f_tyre"][k] = np.maximum(ft, -c.fstat) if c.lift_off else ft
+            out["f_damp"][k] = [damper_parts(s[j], v[j], self.d[j])[1] for j in range(c.nc)]
+        return out
 
     def run(self, t_end: float, t_eval, rtol: float = 1e-10, atol: float = 1e-12):
         """States at t_eval, integrating from rest; restarted at every road kink."""
