@@ -1,14 +1,15 @@
 """Full/half car, ISO 8608 roads and ride KPIs.
 
 * the FMU-coupled full and half car against the independent reference (tests/python/
-  fullcar_reference.py: own equations, own damper formulas from the paper, scipy DOP853);
+  fullcar_reference.py: own equations, own damper formulas from the paper, scipy DOP853), with
+  the car's parameters typed from docs/vehicle.md and the road generated from ISO 8608's formula
+  (independent_ride.py), not taken from the rig;
 * the half car equals the full car on identical left/right tracks;
 * the random road's PSD against the ISO 8608 formula; reproducibility from the seed; the
   left/right correlation;
 * the W_k filter against ISO 2631-1's tabulated weighting factors; KPI definitions on signals with
   known answers.
 """
-import dataclasses
 import math
 
 import numpy as np
@@ -16,6 +17,7 @@ import pytest
 from scipy import signal
 
 import fullcar_reference as R
+import independent_ride as IR
 from quartercar import kpi, roads
 from quartercar.fmu_master import FmuDamper
 from quartercar.fmu_params import FmuParams
@@ -35,11 +37,12 @@ def fmu(hd_fmu_path):
 
 
 def _setup(fmu, car, specs):
+    """The FMUs get each corner's k, m from the rig's car; the reference its own (docs/vehicle.md)."""
     ds, ref = [], []
-    for c, sp in zip(car.corners, specs):
-        d = dict(PAPER, k=c.k_s, m=c.m_c, **sp)
-        ref.append(d)
-        ds.append(FmuDamper(fmu, FmuParams.make(**d), instance_name=f"veh_{c.name}"))
+    mine = IR.corners(IR.CAR, car.half)
+    for c, own, sp in zip(car.corners, mine, specs):
+        ds.append(FmuDamper(fmu, FmuParams.make(**dict(PAPER, k=c.k_s, m=c.m_c, **sp)), instance_name=f"veh_{c.name}"))
+        ref.append(dict(PAPER, k=own[6], m=own[7], **sp))
     return ds, ref
 
 
@@ -69,7 +72,7 @@ def test_bump_against_reference(fmu, half):
         r = simulate(car, road, 5.0, ds, t_end=1.2, rtol=1e-9, atol_rel=1e-9, dt_out=1e-3)
     finally:
         _close(ds)
-    rc = R.Car(dataclasses.asdict(car), half=half)
+    rc = R.Car(dict(IR.CAR, k_arb_f=8000.0, k_arb_r=3000.0), half=half)  # the car typed from docs/vehicle.md
     Y = R.ReferenceRun(rc, ref, [_half_bump(0.05, 1.0), lambda s: (0.0, 0.0)], 5.0, (0.95, 1.05)).run(1.2, r.t)
     errs = {nm: _rel_err(r.y[:, k], Y[:, k]) for k, nm in enumerate(car.dof_names)}
     assert max(errs.values()) < 2e-5, errs
@@ -86,17 +89,11 @@ def test_iso_road_against_reference(fmu):
     finally:
         _close(ds)
 
-    def track(tr):  # the reference evaluates the harmonic sum itself from the track's data
-        n, a, ph, fade = tr.n, tr.amp, tr.phase, tr.fade
-
-        def f(s):
-            if s <= 0:
-                return (0.0, 0.0)
-            w = 0.5 * (1 - math.cos(math.pi * min(s / fade, 1.0)))
-            return (w * float(np.sum(a * np.cos(2 * np.pi * n * s + ph))), 0.0)
-        return f
-    rc = R.Car(dataclasses.asdict(car))
-    Y = R.ReferenceRun(rc, ref, [track(road.left), track(road.right)], 15.0, (0.0, road.left.fade)).run(1.0, r.t)
+    # the reference generates the road itself from ISO 8608's formula (independent_ride), and
+    # takes the car's parameters from docs/vehicle.md
+    left, right = IR.iso8608_tracks("B", 100.0, 3, 0.5)
+    rc = R.Car(dict(IR.CAR, k_arb_f=8000.0))
+    Y = R.ReferenceRun(rc, ref, [left, right], 15.0, (0.0, 5.0)).run(1.0, r.t)
     errs = {nm: _rel_err(r.y[:, k], Y[:, k]) for k, nm in enumerate(car.dof_names)}
     assert max(errs.values()) < 5e-7, errs
 
