@@ -24,9 +24,10 @@ pub mod prelude {
     pub use super::super::machine::{Func, Kind, Status};
     pub use super::super::uri;
     pub use super::{
-        do_step_guarded, from_handle, get_real_guarded, me_array_guarded, no_instance, null_arg,
-        panic_text, set_real_guarded, set_time_guarded, slice, slice_mut, text, to_handle,
-        with_instance, CLogger, HOT_MAX_VALUES,
+        deserialize_fmu_state_into, do_step_guarded, free_fmu_state_at, from_handle,
+        get_fmu_state_into, get_real_guarded, me_array_guarded, no_instance, null_arg, panic_text,
+        set_real_guarded, set_time_guarded, slice, slice_mut, text, to_handle, with_instance,
+        CLogger, HandleArg, HOT_MAX_VALUES,
     };
     pub use fmi_sys::fmi2::*;
     pub use std::ffi::c_char;
@@ -270,6 +271,141 @@ pub fn to_handle(h: usize) -> fmi2FMUstate {
 
 pub fn from_handle(p: fmi2FMUstate) -> usize {
     p as usize
+}
+
+/// The FMU-state argument of the functions that read and write the importer's handle variable:
+/// fmi2GetFMUstate, fmi2FreeFMUstate, fmi2DeSerializeFMUstate and their FMI 3.0 namesakes
+/// (fmi3GetFMUState, fmi3FreeFMUState, fmi3DeserializeFMUState; the handle types of both
+/// standards are `void*`). The standards pass a pointer to the importer's variable; some
+/// importers (the Reference FMUs' fmusim) pass the handle itself, which is the address of the
+/// instance's cell holding that same handle. That misuse is recognised before anything is
+/// dereferenced, and nothing is then read or written through it (the cell already holds the
+/// handle, and a freed cell is never written), so both standards survive it alike.
+#[derive(Clone, Copy)]
+pub enum HandleArg {
+    /// A NULL pointer.
+    Null,
+    /// The handle itself instead of a pointer to it: a live state of the instance.
+    ByValue(usize),
+    /// A pointer to the importer's variable (the standard's use).
+    Var(*mut *mut std::ffi::c_void),
+}
+
+impl HandleArg {
+    /// Classifies `p` (only compares it with the live states of `inst`, never dereferences it).
+    pub fn of<M: Model>(inst: &Instance<M>, p: *mut *mut std::ffi::c_void) -> HandleArg {
+        if p.is_null() {
+            HandleArg::Null
+        } else if inst.is_live_state(p as usize) {
+            HandleArg::ByValue(p as usize)
+        } else {
+            HandleArg::Var(p)
+        }
+    }
+
+    /// The handle the importer gives: `None` for a NULL pointer or a variable holding NULL.
+    ///
+    /// # Safety
+    /// For [`HandleArg::Var`], the pointer must be valid for reading.
+    pub unsafe fn handle(self) -> Option<usize> {
+        match self {
+            HandleArg::Null => None,
+            HandleArg::ByValue(h) => Some(h),
+            // SAFETY: per the contract.
+            HandleArg::Var(p) => {
+                let h = unsafe { *p };
+                (!h.is_null()).then(|| from_handle(h))
+            }
+        }
+    }
+
+    /// Gives `h` to the importer: stored in its variable. Given by value, the handle is `h`
+    /// itself (an existing state keeps its handle), which its cell already holds.
+    ///
+    /// # Safety
+    /// For [`HandleArg::Var`], the pointer must be valid for writing.
+    pub unsafe fn put(self, h: usize) {
+        if let HandleArg::Var(p) = self {
+            // SAFETY: per the contract.
+            unsafe { *p = to_handle(h) }
+        }
+    }
+}
+
+/// fmi2GetFMUstate and fmi3GetFMUState: a new state (the variable holds NULL) or an update of
+/// the existing one; `arg` is the argument's name in the standard (for the NULL message).
+///
+/// # Safety
+/// `p` NULL, valid for reading and writing, or a live handle of `i` (see [`HandleArg`]).
+pub unsafe fn get_fmu_state_into<M: Model>(
+    i: &mut Instance<M>,
+    func: Func,
+    arg: &str,
+    p: *mut *mut std::ffi::c_void,
+) -> Status {
+    let at = HandleArg::of(i, p);
+    if let HandleArg::Null = at {
+        return null_arg(i, func, arg, 1);
+    }
+    // SAFETY: per the contract.
+    match i.get_fmu_state(unsafe { at.handle() }) {
+        Ok(h) => {
+            // SAFETY: per the contract.
+            unsafe { at.put(h) };
+            Status::Ok
+        }
+        Err(s) => s,
+    }
+}
+
+/// fmi2DeSerializeFMUstate and fmi3DeserializeFMUState: `size` bytes into a new state or the
+/// existing one; `arg` as in [`get_fmu_state_into`].
+///
+/// # Safety
+/// `bytes` NULL or `size` readable bytes; `p` as in [`get_fmu_state_into`].
+pub unsafe fn deserialize_fmu_state_into<M: Model>(
+    i: &mut Instance<M>,
+    func: Func,
+    arg: &str,
+    bytes: *const u8,
+    size: usize,
+    p: *mut *mut std::ffi::c_void,
+) -> Status {
+    let at = HandleArg::of(i, p);
+    if let HandleArg::Null = at {
+        return null_arg(i, func, arg, 1);
+    }
+    // SAFETY: per the contract.
+    let Some(bytes) = (unsafe { slice(bytes, size) }) else {
+        return null_arg(i, func, "serializedState[]", size);
+    };
+    // SAFETY: per the contract.
+    match i.deserialize(bytes, unsafe { at.handle() }) {
+        Ok(h) => {
+            // SAFETY: per the contract.
+            unsafe { at.put(h) };
+            Status::Ok
+        }
+        Err(s) => s,
+    }
+}
+
+/// fmi2FreeFMUstate and fmi3FreeFMUState after their own handling of a NULL argument: frees the
+/// state `h` that `at` gives, then, on success, sets the importer's variable to NULL. A handle
+/// given by value is not written through: its cell is gone (before this was shared, FMI 3.0
+/// wrote NULL into the cell it had just freed).
+///
+/// # Safety
+/// `at` from [`HandleArg::of`] with a pointer valid as in [`get_fmu_state_into`].
+pub unsafe fn free_fmu_state_at<M: Model>(i: &mut Instance<M>, at: HandleArg, h: usize) -> Status {
+    let s = i.free_fmu_state(h);
+    if s == Status::Ok {
+        if let HandleArg::Var(p) = at {
+            // SAFETY: per the contract; `p` is the importer's variable, not the freed cell.
+            unsafe { *p = std::ptr::null_mut() }
+        }
+    }
+    s
 }
 
 /// Writes the 44 exported `fmi2*` functions for the model type `$model` (a path such as
@@ -703,17 +839,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
     // SAFETY: per the contract.
     unsafe {
         with_instance::<M>(c, Func::GetFMUstate, |i| {
-            if FMUstate.is_null() {
-                return null_arg(i, Func::GetFMUstate, "FMUstate", 1);
-            }
-            let existing = (!(*FMUstate).is_null()).then(|| from_handle(*FMUstate));
-            match i.get_fmu_state(existing) {
-                Ok(h) => {
-                    *FMUstate = to_handle(h);
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
+            get_fmu_state_into(i, Func::GetFMUstate, "FMUstate", FMUstate)
         })
     }
 }
@@ -740,21 +866,16 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     // SAFETY: per the contract.
     unsafe {
         with_instance::<M>(c, Func::FreeFMUstate, |i| {
-            if FMUstate.is_null() || (*FMUstate).is_null() {
+            // The handle itself instead of a pointer to it is accepted (see `HandleArg`).
+            let at = HandleArg::of(i, FMUstate);
+            match at.handle() {
+                Some(h) => free_fmu_state_at(i, at, h),
                 // Nothing to free (the standard ignores a NULL state).
-                return match i.check_state(Func::FreeFMUstate) {
+                None => match i.check_state(Func::FreeFMUstate) {
                     Ok(()) => Status::Ok,
                     Err(f) => i.fail(Func::FreeFMUstate, f),
-                };
+                },
             }
-            let h = from_handle(*FMUstate);
-            // Clear the caller's handle before the state (and its cell) is freed: an importer
-            // that passes the handle itself instead of a pointer to it points into that cell,
-            // which holds the handle, so both uses read and clear the same thing.
-            if i.is_live_state(h) && i.check_state(Func::FreeFMUstate).is_ok() {
-                *FMUstate = std::ptr::null_mut();
-            }
-            i.free_fmu_state(h)
         })
     }
 }
@@ -817,20 +938,14 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     // SAFETY: per the contract.
     unsafe {
         with_instance::<M>(c, Func::DeSerializeFMUstate, |i| {
-            if FMUstate.is_null() {
-                return null_arg(i, Func::DeSerializeFMUstate, "FMUstate", 1);
-            }
-            let Some(bytes) = slice(serializedState as *const u8, size) else {
-                return null_arg(i, Func::DeSerializeFMUstate, "serializedState[]", size);
-            };
-            let existing = (!(*FMUstate).is_null()).then(|| from_handle(*FMUstate));
-            match i.deserialize(bytes, existing) {
-                Ok(h) => {
-                    *FMUstate = to_handle(h);
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
+            deserialize_fmu_state_into(
+                i,
+                Func::DeSerializeFMUstate,
+                "FMUstate",
+                serializedState as *const u8,
+                size,
+                FMUstate,
+            )
         })
     }
 }

@@ -22,7 +22,8 @@ pub mod prelude {
     pub use super::super::instance::{instantiation_token, DependencyKind};
     pub use super::{count_error, st, with3, CLogger3};
     pub use crate::fmi2::ffi::{
-        from_handle, null_arg, panic_text, slice, slice_mut, text, to_handle,
+        deserialize_fmu_state_into, free_fmu_state_at, from_handle, get_fmu_state_into, null_arg,
+        panic_text, slice, slice_mut, text, to_handle, HandleArg,
     };
     pub use crate::fmi2::instance::{Failure, Instance, Logger};
     pub use crate::fmi2::machine::{Func, Kind, Standard, Status};
@@ -651,19 +652,7 @@ pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut 
     let f = Func::GetFMUstate;
     // SAFETY: per the contract.
     st(unsafe {
-        with3::<M>(instance, f, |i| {
-            if FMUState.is_null() {
-                return null_arg(i, f, "FMUState", 1);
-            }
-            let existing = (!(*FMUState).is_null()).then(|| from_handle(*FMUState));
-            match i.get_fmu_state(existing) {
-                Ok(h) => {
-                    *FMUState = to_handle(h);
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
-        })
+        with3::<M>(instance, f, |i| get_fmu_state_into(i, f, "FMUState", FMUState))
     })
 }
 
@@ -683,18 +672,17 @@ pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut
     // SAFETY: per the contract.
     st(unsafe {
         with3::<M>(instance, f, |i| {
-            if FMUState.is_null() {
+            // The handle itself instead of a pointer to it is accepted (see `HandleArg`): its
+            // cell is freed and never written.
+            let at = HandleArg::of(i, FMUState);
+            if let HandleArg::Null = at {
                 return null_arg(i, f, "FMUState", 1);
             }
-            // The standard: freeing a NULL state does nothing.
-            if (*FMUState).is_null() {
-                return Status::Ok;
+            match at.handle() {
+                Some(h) => free_fmu_state_at(i, at, h),
+                // The standard: freeing a NULL state does nothing.
+                None => Status::Ok,
             }
-            let s = i.free_fmu_state(from_handle(*FMUState));
-            if s == Status::Ok {
-                *FMUState = std::ptr::null_mut();
-            }
-            s
         })
     })
 }
@@ -758,20 +746,7 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     // SAFETY: per the contract.
     st(unsafe {
         with3::<M>(instance, f, |i| {
-            if FMUState.is_null() {
-                return null_arg(i, f, "FMUState", 1);
-            }
-            let Some(bytes) = slice(serializedState, size) else {
-                return null_arg(i, f, "serializedState[]", size);
-            };
-            let existing = (!(*FMUState).is_null()).then(|| from_handle(*FMUState));
-            match i.deserialize(bytes, existing) {
-                Ok(h) => {
-                    *FMUState = to_handle(h);
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
+            deserialize_fmu_state_into(i, f, "FMUState", serializedState, size, FMUState)
         })
     })
 }
