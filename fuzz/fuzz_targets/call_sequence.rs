@@ -3,8 +3,11 @@
 //! The input bytes are decoded into a sequence of FMI calls on up to two instances (see
 //! `docs/robustness.md` for the byte format). Every call goes through the real `extern "C"`
 //! entry points with C-style arguments: NULL strings, NULL arrays with n > 0, arbitrary value
-//! references, NaN/inf/subnormal/huge values, arbitrary FMU-state handles and byte blobs. Only
-//! pointers the C contract allows are passed (NULL or valid), never dangling ones.
+//! references, NaN/inf/subnormal/huge values, arbitrary FMU-state handles (live ones also
+//! passed the other way round from the standard: by value where it wants a pointer to the
+//! importer's variable, as fmusim does, and a pointer where it wants the value) and byte blobs.
+//! Only pointers the C contract allows are passed (NULL or valid: a live handle is the address
+//! of the FMU's cell holding it), never dangling ones.
 //!
 //! Instances are Co-Simulation or Model Exchange (fmuType 1 or 0), and every function is called on
 //! both kinds. After each call the harness checks, against its own model of the FMI 2.0 state
@@ -902,7 +905,14 @@ impl Harness {
         (st, mode0, snap0)
     }
 
-    fn handle(&mut self, s: usize, inp: &mut Input) -> fmi2FMUstate {
+    /// A handle, and whether to pass it the other way round from the standard (bit 7 of the
+    /// handle byte): the handle itself instead of a pointer to the variable holding it to
+    /// fmi2GetFMUstate, fmi2FreeFMUstate and fmi2DeSerializeFMUstate, as the Reference FMUs'
+    /// fmusim does; a pointer to that variable instead of the handle to fmi2SetFMUstate,
+    /// fmi2SerializeFMUstate and fmi2SerializedFMUstateSize. Only for a live handle of either
+    /// instance, which is the address of the FMU's own cell holding that handle (valid memory;
+    /// any other number is no pointer).
+    fn handle(&mut self, s: usize, inp: &mut Input) -> (fmi2FMUstate, bool) {
         let b = inp.u8();
         let st = &self.slots[s].states;
         let other = &self.slots[1 - s].states;
@@ -915,7 +925,8 @@ impl Harness {
             _ if !st.is_empty() => st[usize::from(inp.u8()) % st.len()].0,
             _ => 16,
         };
-        h as fmi2FMUstate
+        let live_anywhere = self.slots.iter().any(|x| x.live(h));
+        (h as fmi2FMUstate, b & 0x80 != 0 && live_anywhere)
     }
 
     fn step(&mut self, inp: &mut Input) {
@@ -1160,7 +1171,13 @@ impl Harness {
             }
             16 => self.get_fmu_state(s, inp),
             17 => {
-                let h = self.handle(s, inp);
+                let (mut var, swap) = self.handle(s, inp);
+                // The confusion: a pointer to the variable instead of the handle (refused).
+                let h = if swap {
+                    &mut var as *mut fmi2FMUstate as fmi2FMUstate
+                } else {
+                    var
+                };
                 let hv = h as usize;
                 let live = self.slots[s].live(hv);
                 let expect = self.slots[s].snapshot_of(hv);
@@ -1186,12 +1203,19 @@ impl Harness {
                 }
             }
             18 => {
-                let mut h = self.handle(s, inp);
+                let (mut h, by_value) = self.handle(s, inp);
                 let null_ptr = inp.u8().is_multiple_of(8);
                 let hv = h as usize;
                 let live = self.slots[s].live(hv);
+                let p: *mut fmi2FMUstate = if null_ptr {
+                    null_mut()
+                } else if by_value {
+                    h as *mut fmi2FMUstate
+                } else {
+                    &mut h
+                };
                 let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-                    ffi::fmi2FreeFMUstate(c, if null_ptr { null_mut() } else { &mut h })
+                    ffi::fmi2FreeFMUstate(c, p)
                 });
                 if null_ptr || hv == 0 {
                     assert_eq!(st, S_OK, "fmi2FreeFMUstate of NULL is a no-op");
@@ -1202,13 +1226,22 @@ impl Harness {
                         "fmi2FreeFMUstate({hv:#x}): live = {live}, status {st}"
                     );
                     if st == S_OK {
-                        assert!(h.is_null(), "fmi2FreeFMUstate must set the handle to NULL");
+                        if by_value {
+                            assert_eq!(h as usize, hv, "the importer's copy is not written");
+                        } else {
+                            assert!(h.is_null(), "fmi2FreeFMUstate must set the handle to NULL");
+                        }
                         self.slots[s].states.retain(|(x, _)| *x != hv);
                     }
                 }
             }
             19 => {
-                let h = self.handle(s, inp);
+                let (mut var, swap) = self.handle(s, inp);
+                let h = if swap {
+                    &mut var as *mut fmi2FMUstate as fmi2FMUstate
+                } else {
+                    var
+                };
                 let null_ptr = inp.u8().is_multiple_of(8);
                 let live = self.slots[s].live(h as usize);
                 let mut size = 12345usize;
@@ -1226,10 +1259,20 @@ impl Harness {
                 );
                 if st == S_OK {
                     assert_eq!(size, SIZE);
+                } else {
+                    assert_eq!(
+                        size, 12345,
+                        "a refused fmi2SerializedFMUstateSize wrote the size"
+                    );
                 }
             }
             20 => {
-                let h = self.handle(s, inp);
+                let (mut var, swap) = self.handle(s, inp);
+                let h = if swap {
+                    &mut var as *mut fmi2FMUstate as fmi2FMUstate
+                } else {
+                    var
+                };
                 let hv = h as usize;
                 let live = self.slots[s].live(hv);
                 let z = inp.u8();
@@ -1533,15 +1576,23 @@ impl Harness {
         let b = inp.u8();
         let null_ptr = b.is_multiple_of(8);
         // 0: NULL pointer; 1..=4: a new state; 5..=7: update a handle (live or not).
-        let mut h: fmi2FMUstate = if b % 8 >= 5 {
+        let (mut h, by_value): (fmi2FMUstate, bool) = if b % 8 >= 5 {
             self.handle(s, inp)
         } else {
-            null_mut()
+            (null_mut(), false)
         };
         let hv = h as usize;
         let live = self.slots[s].live(hv);
+        let p: *mut fmi2FMUstate = if null_ptr {
+            null_mut()
+        } else if by_value {
+            // The handle itself (fmusim): the FMU's cell, which holds it.
+            h as *mut fmi2FMUstate
+        } else {
+            &mut h
+        };
         let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-            ffi::fmi2GetFMUstate(c, if null_ptr { null_mut() } else { &mut h })
+            ffi::fmi2GetFMUstate(c, p)
         });
         if null_ptr {
             assert_eq!(st, S_ERROR);
@@ -1596,21 +1647,23 @@ impl Harness {
         }
         let null_buf = b & 0x20 != 0;
         let null_ptr = b & 0x40 != 0;
-        let mut h: fmi2FMUstate = if b & 0x80 != 0 {
+        let (mut h, by_value): (fmi2FMUstate, bool) = if b & 0x80 != 0 {
             self.handle(s, inp)
         } else {
-            null_mut()
+            (null_mut(), false)
         };
         let hv = h as usize;
         let live = self.slots[s].live(hv);
         let n = bytes.len();
+        let p: *mut fmi2FMUstate = if null_ptr {
+            null_mut()
+        } else if by_value {
+            h as *mut fmi2FMUstate
+        } else {
+            &mut h
+        };
         let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-            ffi::fmi2DeSerializeFMUstate(
-                c,
-                arr(&bytes, null_buf) as *const fmi2Byte,
-                n,
-                if null_ptr { null_mut() } else { &mut h },
-            )
+            ffi::fmi2DeSerializeFMUstate(c, arr(&bytes, null_buf) as *const fmi2Byte, n, p)
         });
         // What the FMU's deserialization accepts: the frame (state::decode) and the instance's
         // checks of the values (Instance::decode_state).

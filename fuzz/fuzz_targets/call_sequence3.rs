@@ -5,8 +5,11 @@
 //! `extern "C"` entry points, with C-style arguments: NULL strings and arrays, array lengths
 //! that disagree, arbitrary value references (drawn from the variable table, the event
 //! indicators, `time`, and numbers the table does not have), NaN/inf/subnormal/huge values,
-//! arbitrary FMU-state handles, corrupted and tampered serialized states. Only pointers the C
-//! contract allows are passed (NULL or valid), never dangling ones. Byte format: an op byte
+//! arbitrary FMU-state handles (live ones also passed the other way round from the standard: by
+//! value where it wants a pointer to the importer's variable, as fmusim does, and a pointer
+//! where it wants the value), corrupted and tampered serialized states. Only pointers the C
+//! contract allows are passed (NULL or valid: a live handle is the address of the FMU's cell
+//! holding it), never dangling ones. Byte format: an op byte
 //! (op = b % 32, instance slot = (b >> 5) & 1, bit 6: an instance made on demand is Model
 //! Exchange) followed by that op's argument bytes (see `make_seeds.py`).
 //!
@@ -795,7 +798,14 @@ impl Harness {
         (st, mode0, snap0)
     }
 
-    fn handle(&mut self, s: usize, inp: &mut Input) -> fmi3FMUState {
+    /// A handle, and whether to pass it the other way round from the standard (bit 7 of the
+    /// handle byte): the handle itself instead of a pointer to the variable holding it to
+    /// fmi3GetFMUState, fmi3FreeFMUState and fmi3DeserializeFMUState, as the Reference FMUs'
+    /// fmusim does; a pointer to that variable instead of the handle to fmi3SetFMUState,
+    /// fmi3SerializeFMUState and fmi3SerializedFMUStateSize. Only for a live handle of either
+    /// instance, which is the address of the FMU's own cell holding that handle (valid memory;
+    /// any other number is no pointer).
+    fn handle(&mut self, s: usize, inp: &mut Input) -> (fmi3FMUState, bool) {
         let b = inp.u8();
         let st = &self.slots[s].states;
         let other = &self.slots[1 - s].states;
@@ -808,7 +818,8 @@ impl Harness {
             _ if !st.is_empty() => st[usize::from(inp.u8()) % st.len()].0,
             _ => 16,
         };
-        h as fmi3FMUState
+        let live_anywhere = self.slots.iter().any(|x| x.live(h));
+        (h as fmi3FMUState, b & 0x80 != 0 && live_anywhere)
     }
 
     fn step(&mut self, inp: &mut Input) {
@@ -900,7 +911,13 @@ impl Harness {
             13 => self.other_types(s, inp),
             14 => self.get_fmu_state(s, inp),
             15 => {
-                let h = self.handle(s, inp);
+                let (mut var, swap) = self.handle(s, inp);
+                // The confusion: a pointer to the variable instead of the handle (refused).
+                let h = if swap {
+                    &mut var as *mut fmi3FMUState as fmi3FMUState
+                } else {
+                    var
+                };
                 let hv = h as usize;
                 let live = self.slots[s].live(hv);
                 let expect = self.slots[s].snapshot_of(hv);
@@ -922,12 +939,19 @@ impl Harness {
                 }
             }
             16 => {
-                let mut h = self.handle(s, inp);
+                let (mut h, by_value) = self.handle(s, inp);
                 let null_ptr = inp.u8().is_multiple_of(8);
                 let hv = h as usize;
                 let live = self.slots[s].live(hv);
+                let p: *mut fmi3FMUState = if null_ptr {
+                    null_mut()
+                } else if by_value {
+                    h as *mut fmi3FMUState
+                } else {
+                    &mut h
+                };
                 let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-                    f3::fmi3FreeFMUState(c, if null_ptr { null_mut() } else { &mut h })
+                    f3::fmi3FreeFMUState(c, p)
                 });
                 if null_ptr {
                     assert_eq!(st, S_ERROR, "fmi3FreeFMUState(NULL pointer)");
@@ -936,13 +960,22 @@ impl Harness {
                 } else {
                     assert_eq!(st == S_OK, live, "fmi3FreeFMUState({hv:#x}): status {st}");
                     if st == S_OK {
-                        assert!(h.is_null(), "fmi3FreeFMUState must set the state to NULL");
+                        if by_value {
+                            assert_eq!(h as usize, hv, "the importer's copy is not written");
+                        } else {
+                            assert!(h.is_null(), "fmi3FreeFMUState must set the state to NULL");
+                        }
                         self.slots[s].states.retain(|(x, _)| *x != hv);
                     }
                 }
             }
             17 => {
-                let h = self.handle(s, inp);
+                let (mut var, swap) = self.handle(s, inp);
+                let h = if swap {
+                    &mut var as *mut fmi3FMUState as fmi3FMUState
+                } else {
+                    var
+                };
                 let null_ptr = inp.u8().is_multiple_of(8);
                 let live = self.slots[s].live(h as usize);
                 let mut size = 12345usize;
@@ -960,6 +993,11 @@ impl Harness {
                 );
                 if st == S_OK {
                     assert_eq!(size, SIZE);
+                } else {
+                    assert_eq!(
+                        size, 12345,
+                        "a refused fmi3SerializedFMUStateSize wrote the size"
+                    );
                 }
             }
             18 => self.serialize(s, inp),
@@ -1369,15 +1407,23 @@ impl Harness {
     fn get_fmu_state(&mut self, s: usize, inp: &mut Input) {
         let b = inp.u8();
         let null_ptr = b.is_multiple_of(8);
-        let mut h: fmi3FMUState = if b % 8 >= 5 {
+        let (mut h, by_value): (fmi3FMUState, bool) = if b % 8 >= 5 {
             self.handle(s, inp)
         } else {
-            null_mut()
+            (null_mut(), false)
         };
         let hv = h as usize;
         let live = self.slots[s].live(hv);
+        let p: *mut fmi3FMUState = if null_ptr {
+            null_mut()
+        } else if by_value {
+            // The handle itself (fmusim): the FMU's cell, which holds it.
+            h as *mut fmi3FMUState
+        } else {
+            &mut h
+        };
         let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-            f3::fmi3GetFMUState(c, if null_ptr { null_mut() } else { &mut h })
+            f3::fmi3GetFMUState(c, p)
         });
         if null_ptr {
             assert_eq!(st, S_ERROR);
@@ -1415,7 +1461,12 @@ impl Harness {
     }
 
     fn serialize(&mut self, s: usize, inp: &mut Input) {
-        let h = self.handle(s, inp);
+        let (mut var, swap) = self.handle(s, inp);
+        let h = if swap {
+            &mut var as *mut fmi3FMUState as fmi3FMUState
+        } else {
+            var
+        };
         let hv = h as usize;
         let live = self.slots[s].live(hv);
         let z = inp.u8();
@@ -1473,21 +1524,23 @@ impl Harness {
         }
         let null_buf = b & 0x20 != 0;
         let null_ptr = b & 0x40 != 0;
-        let mut h: fmi3FMUState = if b & 0x80 != 0 {
+        let (mut h, by_value): (fmi3FMUState, bool) = if b & 0x80 != 0 {
             self.handle(s, inp)
         } else {
-            null_mut()
+            (null_mut(), false)
         };
         let hv = h as usize;
         let live = self.slots[s].live(hv);
         let n = bytes.len();
+        let p: *mut fmi3FMUState = if null_ptr {
+            null_mut()
+        } else if by_value {
+            h as *mut fmi3FMUState
+        } else {
+            &mut h
+        };
         let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-            f3::fmi3DeserializeFMUState(
-                c,
-                arr(&bytes, null_buf),
-                n,
-                if null_ptr { null_mut() } else { &mut h },
-            )
+            f3::fmi3DeserializeFMUState(c, arr(&bytes, null_buf), n, p)
         });
         let decoded = self.slots[s]
             .inst()
