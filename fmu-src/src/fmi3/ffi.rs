@@ -19,8 +19,8 @@ use crate::model::Model;
 
 /// Everything the exported functions use (glob-imported by the module [`export_fmi3!`] writes).
 pub mod prelude {
-    pub use super::super::instance::{instantiation_token, DependencyKind};
-    pub use super::{count_error, st, with3, CLogger3};
+    pub use super::super::instance::{co_simulation_refusal, instantiation_token, DependencyKind};
+    pub use super::{count_error, me_count, st, with3, CLogger3, MeArray};
     pub use crate::fmi2::ffi::{
         deserialize_fmu_state_into, free_fmu_state_at, from_handle, get_fmu_state_into, null_arg,
         panic_text, slice, slice_mut, text, to_handle, HandleArg,
@@ -92,6 +92,46 @@ pub fn count_error<M: Model>(inst: &mut Instance<M>, func: Func, msg: String) ->
         return inst.fail(func, f);
     }
     inst.fail(func, Failure::error(msg))
+}
+
+/// What the Model Exchange arrays of FMI 3.0 hold: the continuous states (and their derivatives
+/// and nominals) or the event indicators.
+#[derive(Clone, Copy)]
+pub enum MeArray {
+    States,
+    Indicators,
+}
+
+/// The length check of an FMI 3.0 Model Exchange array, in FMI 3.0's words: the argument
+/// `nContinuousStates` / `nEventIndicators` and the elements of the FMI 3.0 `<ModelStructure>`
+/// that count them (the shared instance's own check names FMI 2.0's `nx`, `ni`,
+/// `numberOfEventIndicators` and `<Derivatives>`, which an FMI 3.0 modelDescription.xml does not
+/// have). `None`: the length is right.
+pub fn me_count<M: Model>(
+    inst: &mut Instance<M>,
+    func: Func,
+    which: MeArray,
+    n: usize,
+) -> Option<Status> {
+    let (arg, want, what, element) = match which {
+        MeArray::States => (
+            "nContinuousStates",
+            M::INFO.states.len(),
+            "continuous states",
+            "ContinuousStateDerivative",
+        ),
+        MeArray::Indicators => (
+            "nEventIndicators",
+            M::INFO.event_indicators,
+            "event indicators",
+            "EventIndicator",
+        ),
+    };
+    (n != want).then(|| {
+        count_error(inst, func, format!(
+            "{arg} = {n}, but the model has {want} {what} (the <{element}> elements of the <ModelStructure> in modelDescription.xml)"
+        ))
+    })
 }
 
 #[doc(hidden)]
@@ -222,7 +262,7 @@ macro_rules! __fmi3_unsupported {
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __fmi3_array_getter {
-    ($name:ident, $func:expr, $arg:literal, |$i:ident, $out:ident| $body:expr) => {
+    ($name:ident, $func:expr, $arg:literal, $which:expr, |$i:ident, $out:ident| $body:expr) => {
         /// # Safety
         /// `instance` must be NULL or live; the array NULL or of the given length.
         #[no_mangle]
@@ -234,7 +274,10 @@ macro_rules! __fmi3_array_getter {
             // SAFETY: per the contract.
             st(unsafe {
                 with3::<M>(instance, $func, |$i| match slice_mut(x, n) {
-                    Some($out) => $body,
+                    Some($out) => match me_count($i, $func, $which, n) {
+                        Some(refused) => refused,
+                        None => $body,
+                    },
                     None => null_arg($i, $func, $arg, n),
                 })
             })
@@ -369,15 +412,7 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     logMessage: fmi3LogMessageCallback,
     _intermediateUpdate: fmi3IntermediateUpdateCallback,
 ) -> fmi3Instance {
-    let why = if eventModeUsed {
-        Some("eventModeUsed = true, but this FMU has no event mode in Co-Simulation (hasEventMode is absent): the valve switches inside fmi3DoStep".to_string())
-    } else if nRequiredIntermediateVariables > 0 {
-        Some(format!(
-            "nRequiredIntermediateVariables = {nRequiredIntermediateVariables}, but no variable has intermediateUpdate = true (providesIntermediateUpdate = false)"
-        ))
-    } else {
-        None
-    };
+    let why = co_simulation_refusal(eventModeUsed, nRequiredIntermediateVariables);
     // SAFETY: per the contract.
     unsafe {
         instantiate(
@@ -928,20 +963,23 @@ pub unsafe extern "C" fn fmi3SetContinuousStates(
     // SAFETY: per the contract.
     st(unsafe {
         with3::<M>(instance, f, |i| match slice(continuousStates, nContinuousStates) {
-            Some(x) => i.set_continuous_states(x),
+            Some(x) => match me_count(i, f, MeArray::States, nContinuousStates) {
+                Some(refused) => refused,
+                None => i.set_continuous_states(x),
+            },
             None => null_arg(i, f, "continuousStates[]", nContinuousStates),
         })
     })
 }
 
 $crate::__fmi3_array_getter!(fmi3GetContinuousStateDerivatives, Func::GetDerivatives, "derivatives[]",
-    |i, out| i.get_derivatives(out));
+    MeArray::States, |i, out| i.get_derivatives(out));
 $crate::__fmi3_array_getter!(fmi3GetEventIndicators, Func::GetEventIndicators, "eventIndicators[]",
-    |i, out| i.get_event_indicators(out));
+    MeArray::Indicators, |i, out| i.get_event_indicators(out));
 $crate::__fmi3_array_getter!(fmi3GetContinuousStates, Func::GetContinuousStates, "continuousStates[]",
-    |i, out| i.get_continuous_states(out));
+    MeArray::States, |i, out| i.get_continuous_states(out));
 $crate::__fmi3_array_getter!(fmi3GetNominalsOfContinuousStates, Func::GetNominalsOfContinuousStates, "nominals[]",
-    |i, out| i.get_nominals(out));
+    MeArray::States, |i, out| i.get_nominals(out));
 
 /// # Safety
 /// `instance` must be NULL or live; `n` NULL or writable.

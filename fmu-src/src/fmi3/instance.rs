@@ -26,6 +26,24 @@ pub const CS_CAPABILITIES: &[(&str, bool)] = &[
     ("hasEventMode", false),
 ];
 
+/// Why fmi3InstantiateCoSimulation refuses its arguments (`None`: it accepts them). Each reason
+/// states the `<CoSimulation>` flag of [`CS_CAPABILITIES`] (as modelDescription.xml renders it)
+/// that the request contradicts.
+pub fn co_simulation_refusal(
+    event_mode_used: bool,
+    n_required_intermediate: usize,
+) -> Option<String> {
+    if event_mode_used {
+        Some("eventModeUsed = true, but this FMU has no event mode in Co-Simulation (hasEventMode = false in modelDescription.xml): the valve switches inside fmi3DoStep".to_string())
+    } else if n_required_intermediate > 0 {
+        Some(format!(
+            "nRequiredIntermediateVariables = {n_required_intermediate}, but no variable has intermediateUpdate = true (providesIntermediateUpdate = false)"
+        ))
+    } else {
+        None
+    }
+}
+
 /// The capability flags of FMI 3.0 `<ModelExchange>`.
 pub const ME_CAPABILITIES: &[(&str, bool)] = &[
     ("needsExecutionTool", false),

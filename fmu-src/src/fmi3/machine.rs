@@ -1,4 +1,4 @@
-//! The FMI 3.0 state machines of Co-Simulation (without event mode: `hasEventMode` is absent)
+//! The FMI 3.0 state machines of Co-Simulation (without event mode: `hasEventMode = "false"`)
 //! and Model Exchange as data: one allowed-state mask per function and interface, from the
 //! "Allowed Function Calls" of each state in the standard (common states, section 2.3;
 //! Model Exchange, section 3.2; Co-Simulation, section 4.2).
@@ -112,7 +112,7 @@ fn allowed_cs(f: Func) -> u16 {
         }
         GetRealOutputDerivatives => DONE | TERM | ERR,
         DoStep => DONE,
-        // Event Mode is never entered (hasEventMode absent, eventModeUsed refused).
+        // Event Mode is never entered (hasEventMode = "false", eventModeUsed refused).
         EnterEventMode | EnterStepMode => 0,
         _ => 0,
     }

@@ -221,3 +221,121 @@ fn fmi3_refuses_serialized_states_in_fmi2_only_states() {
     let bytes = crate::fmi2::state::encode(&snap, &crate::fmi2::guid::<Damper>());
     assert!(b.deserialize(&bytes, None).is_ok());
 }
+
+/// Collects the messages of an instance (the FMI 2.0 layer's test logger is private to it).
+#[derive(Clone, Default)]
+struct Collect(std::sync::Arc<std::sync::Mutex<Vec<String>>>);
+
+impl crate::fmi2::instance::Logger for Collect {
+    fn log(&self, _name: &str, _status: Status, _category: &str, message: &str) {
+        self.0.lock().unwrap().push(message.into());
+    }
+}
+
+/// Each `<CoSimulation>` / `<ModelExchange>` flag a message names is stated with the value of the
+/// table modelDescription.xml is rendered from (the `modelDescription` crate writes every entry
+/// of [`CS_CAPABILITIES`] / [`ME_CAPABILITIES`] as an attribute; tests/python/
+/// test_messages_match_xml.py checks the messages against the rendered XML itself).
+fn assert_flags_as_rendered(message: &str, flags: &[(&str, bool)]) -> usize {
+    let mut named = 0;
+    for (name, on) in flags {
+        if message.contains(name) {
+            named += 1;
+            assert!(
+                message.contains(&format!("{name} = {on}")),
+                "{message:?} names {name} but not as {name} = {on}"
+            );
+            assert!(
+                !message.contains(&format!("{name} is absent")),
+                "{message:?}: {name} is written"
+            );
+        }
+    }
+    named
+}
+
+#[test]
+fn co_simulation_refusals_state_the_flags_as_the_model_description_renders_them() {
+    use crate::fmi3::instance::co_simulation_refusal;
+    use crate::fmi3::CS_CAPABILITIES;
+    assert_eq!(co_simulation_refusal(false, 0), None);
+    let event = co_simulation_refusal(true, 0).unwrap();
+    assert!(event.starts_with("eventModeUsed = true"));
+    assert_eq!(
+        assert_flags_as_rendered(&event, CS_CAPABILITIES),
+        1,
+        "{event}"
+    );
+    let required = co_simulation_refusal(false, 2).unwrap();
+    assert!(required.starts_with("nRequiredIntermediateVariables = 2"));
+    assert_eq!(
+        assert_flags_as_rendered(&required, CS_CAPABILITIES),
+        1,
+        "{required}"
+    );
+}
+
+#[test]
+fn fmi3_array_lengths_are_refused_in_fmi3_words() {
+    use crate::fmi3::ffi::{me_count, MeArray};
+    use crate::model::Model;
+    let log = Collect::default();
+    let mut i: Instance<Damper> = crate::fmi3::new_instance(
+        "t",
+        Kind::ModelExchange,
+        Some(Box::new(log.clone())),
+        false,
+        None,
+    );
+    let nz = <Damper as Model>::INFO.event_indicators;
+    let nx = <Damper as Model>::INFO.states.len();
+    assert_eq!(
+        me_count(&mut i, Func::GetEventIndicators, MeArray::Indicators, nz),
+        None
+    );
+    assert_eq!(
+        me_count(&mut i, Func::GetContinuousStates, MeArray::States, nx),
+        None
+    );
+    // In Instantiated these functions are not allowed: the state check speaks first.
+    assert_eq!(
+        me_count(
+            &mut i,
+            Func::GetEventIndicators,
+            MeArray::Indicators,
+            nz + 1
+        ),
+        Some(Status::Error)
+    );
+    let m = log.0.lock().unwrap().last().unwrap().clone();
+    assert!(!m.contains("nEventIndicators"), "{m}");
+    assert_eq!(i.reset(), Status::Ok);
+    assert_eq!(i.enter_initialization_mode3(None, 0.0, None), Status::Ok);
+    for (func, which, n, arg, elem) in [
+        (
+            Func::GetEventIndicators,
+            MeArray::Indicators,
+            nz + 1,
+            "nEventIndicators",
+            "<EventIndicator>",
+        ),
+        (
+            Func::GetContinuousStates,
+            MeArray::States,
+            nx + 1,
+            "nContinuousStates",
+            "<ContinuousStateDerivative>",
+        ),
+    ] {
+        assert_eq!(me_count(&mut i, func, which, n), Some(Status::Error));
+        let m = log.0.lock().unwrap().last().unwrap().clone();
+        assert!(m.contains(&format!("{arg} = {n}")), "{m}");
+        assert!(m.contains(elem), "{m}");
+        // FMI 2.0's names, which an FMI 3.0 modelDescription.xml does not have.
+        for fmi2 in ["numberOfEventIndicators", "<Derivatives>", "nx =", "ni ="] {
+            assert!(!m.contains(fmi2), "{m}");
+        }
+        assert_eq!(i.reset(), Status::Ok);
+        assert_eq!(i.enter_initialization_mode3(None, 0.0, None), Status::Ok);
+    }
+}
