@@ -1,12 +1,14 @@
 """The SSP package target/ssp/QuarterCar.ssp (ssp/QuarterCar.ssd: QuarterCarBody.fmu +
 HydraulicDamper.fmu on the paper's bump) in fmpy's SSP support and in libcosim's SSP loader,
-against the rig's independent reference of the quarter car (quartercar.reference: scipy LSODA
-with the Python damper formulas, no FMU).
+with the damper bound to other parameter sets, against an independent reference of the quarter
+car (independent_ride.QuarterCar: scipy DOP853 with the damper formulas of fullcar_reference and
+the damper records typed in independent_damper, nothing from the rig; the package with its own
+bindings: test_independent_ssp.py).
 
 Both masters couple explicitly (Jacobi, inputs of the last communication point), so the
 co-simulation converges to the reference at first order in the step. Measured at 0.1 ms (the
 largest relative error of the four bump peaks x_max, x_min, max|v_s|, x1_max): 2.9e-4 for the
-conventional n = 2 damper, 1.3e-3 for the modified damper with the FMU's defaults (valves
+conventional n = 2 damper, 1.84e-3 for the modified damper with the FMU's defaults (valves
 saturating at 9.5 mm/s make the coupling error larger); the tolerances are 3x these. fmpy and
 libcosim give the same peaks (to 1e-9: the same scheme).
 """
@@ -21,13 +23,16 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "scripts"))
 import ssp_tools as st  # noqa: E402
 
-from quartercar.damper_ref import DamperParams  # noqa: E402
-from quartercar.reference import BumpRoad, QuarterCarRef, reference_transient  # noqa: E402
+import independent_damper as ID  # noqa: E402
+import independent_ride as IR  # noqa: E402
 
 STEP = 1e-4
+#: README and docs/vehicle-fmu.md: "at 0.1 ms the bump peaks of both masters agree with the
+#: independent reference to 2.9e-4 (conventional n = 2) and 1.8e-3 (modified)"
+DOCUMENTED = {"conventional n=2": 2.9e-4, "modified (FMU defaults)": 1.8e-3}
 CASES = {
-    "conventional n=2": ("paper_conventional_n2.ssv", DamperParams(relief=False), 9e-4),
-    "modified (FMU defaults)": (None, DamperParams(), 4e-3),
+    "conventional n=2": ("paper_conventional_n2.ssv", ID.PRESETS["paper_conventional_n2"], 9e-4),
+    "modified (FMU defaults)": (None, ID.DEFAULTS, 4e-3),
 }
 
 
@@ -36,9 +41,16 @@ def ssp():
     return st.ensure_built()
 
 
+def reference_peaks(damper):
+    """The bump peaks of the independent quarter car, on a 0.01 ms grid."""
+    t = np.linspace(0.0, 3.0, 300001)
+    xs, vs, xu, _ = IR.QuarterCar(damper).run(t).T
+    return st.peaks(xs, vs, xu)
+
+
 @pytest.fixture(scope="module")
 def references():
-    return {k: reference_transient(QuarterCarRef(), p, BumpRoad(), 3.0)[2] for k, (_, p, _) in CASES.items()}
+    return {k: reference_peaks(p) for k, (_, p, _) in CASES.items()}
 
 
 def peak_errors(p, ref):
@@ -69,6 +81,7 @@ def test_libcosim_runs_the_package_and_matches_the_rig_reference(ssp, references
     errs = peak_errors(st.peaks(body["x_s"], body["v_s"], body["x_u"]), references[case])
     print(case, {k: f"{e:.2e}" for k, e in errs.items()})
     assert max(errs.values()) < tol, errs
+    assert max(errs.values()) <= 1.05 * DOCUMENTED[case], (errs, "the documented agreement")
     # the coupling: the body's travel is the damper's input, the force the damper's output
     assert np.all(np.isfinite(damper["f"])) and np.max(np.abs(damper["f"])) > 100.0
     assert damper["energy"][-1] > 0.0
