@@ -28,7 +28,8 @@ const ERROR: u32 = 3;
 /// One standard's FMU-state functions and the few others the test needs, with one signature.
 struct Std {
     name: &'static str,
-    new: fn() -> C,
+    /// A new Co-Simulation instance, and what must outlive it (FMI 2.0: the callback struct).
+    new: fn() -> (C, Keep),
     /// Makes the instance initialized (Co-Simulation: step mode) from Instantiated, starting at
     /// the given time: the statuses of entering and leaving initialization mode.
     initialize: unsafe fn(C, f64) -> (u32, u32),
@@ -42,34 +43,39 @@ struct Std {
     free_instance: unsafe extern "C" fn(C),
 }
 
-fn new2() -> C {
+/// The FMI 2.0 callback struct, kept until the instance is freed (the standard lets the FMU keep
+/// the pointer).
+type Keep = Option<Box<fmi2CallbackFunctions>>;
+
+fn new2() -> (C, Keep) {
     let name = CString::new("handles").unwrap();
     let guid = CString::new(hydraulic_damper::guid()).unwrap();
     let res = CString::new("").unwrap();
-    let cb = Box::leak(Box::new(fmi2CallbackFunctions {
+    let cb = Box::new(fmi2CallbackFunctions {
         logger: None,
         allocateMemory: None,
         freeMemory: None,
         stepFinished: None,
         componentEnvironment: null_mut(),
-    }));
-    // SAFETY: valid strings and callbacks that outlive the instance.
+    });
+    // SAFETY: valid strings; callbacks that outlive the instance (the caller keeps them until
+    // fmi2FreeInstance).
     let c = unsafe {
         f2::fmi2Instantiate(
             name.as_ptr(),
             fmi2Type_fmi2CoSimulation,
             guid.as_ptr(),
             res.as_ptr(),
-            cb,
+            &*cb,
             0,
             0,
         )
     };
     assert!(!c.is_null());
-    c
+    (c, Some(cb))
 }
 
-fn new3() -> C {
+fn new3() -> (C, Keep) {
     let name = CString::new("handles").unwrap();
     let token = CString::new(hydraulic_damper::instantiation_token()).unwrap();
     // SAFETY: valid strings; no callbacks.
@@ -90,7 +96,7 @@ fn new3() -> C {
         )
     };
     assert!(!c.is_null());
-    c
+    (c, None)
 }
 
 const FMI2: Std = Std {
@@ -204,7 +210,7 @@ unsafe fn free_all(s: &Std, c: C, hs: &[H]) {
 /// fmi2GetFMUstate / fmi3GetFMUState into an existing state: normal use, then the handle passed
 /// by value (a pointer to the FMU's cell, which holds the handle).
 fn get_into_existing(s: &Std) {
-    let c = (s.new)();
+    let (c, _keep) = (s.new)();
     // SAFETY: a live instance; pointers to local variables or, for the misuse, the handle the FMU
     // gave out (the address of the FMU's cell holding that handle).
     unsafe {
@@ -227,7 +233,7 @@ fn get_into_existing(s: &Std) {
         untouched(s, c, &[(a, &ba), (d, &bd)], "get into b by value");
         assert_eq!((s.set)(c, b), OK, "{}: b is still live", s.name);
         // A state of another instance passed by value is refused (the cell is read, not freed).
-        let other = (s.new)();
+        let (other, _keep_other) = (s.new)();
         let mut o: H = null_mut();
         assert_eq!((s.get)(other, &mut o), OK);
         let bo = bytes(s, other, o);
@@ -254,7 +260,7 @@ fn get_into_existing(s: &Std) {
 
 /// fmi2DeSerializeFMUstate / fmi3DeserializeFMUState into an existing state.
 fn deserialize_into_existing(s: &Std) {
-    let c = (s.new)();
+    let (c, _keep) = (s.new)();
     // SAFETY: as in `get_into_existing`.
     unsafe {
         let ([a, b, d], [ba, bb, bd]) = three(s, c);
@@ -308,7 +314,7 @@ fn deserialize_into_existing(s: &Std) {
 
 /// fmi2FreeFMUstate / fmi3FreeFMUState: by value (the fmusim misuse), then normal use.
 fn free(s: &Std) {
-    let c = (s.new)();
+    let (c, _keep) = (s.new)();
     // SAFETY: as in `get_into_existing`; a handle passed by value is freed once only.
     unsafe {
         let ([a, b, d], [ba, _, bd]) = three(s, c);
@@ -352,7 +358,7 @@ fn free(s: &Std) {
 /// itself: normal use, and a pointer to the importer's variable instead (refused, never
 /// dereferenced: the variable is not a state of the instance).
 fn set_size_serialize(s: &Std) {
-    let c = (s.new)();
+    let (c, _keep) = (s.new)();
     // SAFETY: a live instance; pointers to local variables and buffers.
     unsafe {
         let ([a, b, d], [ba, bb, bd]) = three(s, c);
