@@ -28,6 +28,11 @@ cargo clippy --workspace --all-targets -- -D warnings
 echo "== cargo test"
 cargo test --workspace
 
+echo "== FMU-state handles passed by value, FMI 2.0 and 3.0, under valgrind (no invalid read or write)"
+handles=$(cargo test -p hydraulic-damper --test state_handles --no-run 2>&1 | grep -o 'target/debug/deps/state_handles-[0-9a-f]*' | head -1)
+test -x "$handles"
+valgrind -q --error-exitcode=1 "$handles" -q
+
 echo "== pytest"
 .venv/bin/python -m pytest tests/python -q
 

@@ -1547,9 +1547,10 @@ impl<M: Model> Instance<M> {
             let bytes = state::encode(me.slot(handle)?, &me.guid);
             if out.len() < bytes.len() {
                 return Err(Failure::error(format!(
-                    "buffer of {} bytes is too small: the serialized state takes {} bytes (fmi2SerializedFMUstateSize)",
+                    "buffer of {} bytes is too small: the serialized state takes {} bytes ({})",
                     out.len(),
-                    bytes.len()
+                    bytes.len(),
+                    Func::SerializedFMUstateSize.name_in(me.std)
                 )));
             }
             out[..bytes.len()].copy_from_slice(&bytes);

@@ -339,3 +339,34 @@ fn fmi3_array_lengths_are_refused_in_fmi3_words() {
         assert_eq!(i.enter_initialization_mode3(None, 0.0, None), Status::Ok);
     }
 }
+
+#[test]
+fn a_too_small_serialization_buffer_names_the_size_function_of_the_instances_standard() {
+    for (fmi3, want, other) in [
+        (
+            true,
+            "(fmi3SerializedFMUStateSize)",
+            "fmi2SerializedFMUstateSize",
+        ),
+        (
+            false,
+            "(fmi2SerializedFMUstateSize)",
+            "fmi3SerializedFMUStateSize",
+        ),
+    ] {
+        let log = Collect::default();
+        let cb: Option<Box<dyn crate::fmi2::instance::Logger>> = Some(Box::new(log.clone()));
+        let mut i: Instance<Damper> = if fmi3 {
+            crate::fmi3::new_instance("t", Kind::CoSimulation, cb, false, None)
+        } else {
+            Instance::new("t", Kind::CoSimulation, cb, false, None)
+        };
+        let h = i.get_fmu_state(None).unwrap();
+        let n = i.serialized_size(h).unwrap();
+        let mut small = vec![0u8; n - 1];
+        assert_eq!(i.serialize(h, &mut small), Status::Error);
+        let m = log.0.lock().unwrap().last().unwrap().clone();
+        assert!(m.contains("too small") && m.contains(want), "{m}");
+        assert!(!m.contains(other), "{m}");
+    }
+}
