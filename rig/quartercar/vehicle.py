@@ -78,6 +78,12 @@ class FullCar:
     lift_off: bool = True  # tyre cannot pull (wheel lift-off)
     half: bool = False  # half car (pitch plane)
 
+    def __post_init__(self):
+        # the declared ranges (quartercar.vehicle_params.TABLES["FullCar"]): masses, inertias and
+        # stiffnesses > 0, the CG between the axles, the seat over the body; VehicleParameterError
+        from .vehicle_params import check
+        check(FullCar, {f.name: getattr(self, f.name) for f in fields(self)})
+
     @property
     def name(self):
         return "halfcar" if self.half else "fullcar"
