@@ -9,6 +9,13 @@ dampers' kinks (v_rel = 0 and the relief-valve opening velocities of any corner:
 crossing in a trial step, located on the cubic Hermite interpolant of that corner's v_rel). A
 stiffness cap ``h <= 0.9 * 3.3 / max_j(|df_j/dv_j| mu_j)`` with ``mu_j`` the corner's inverse
 effective mass (wheel + body at the corner) keeps the explicit step stable.
+
+A run that cannot make progress stops with :class:`IntegrationError` after a bounded number of
+steps: a step rejected at the smallest step size :data:`H_MIN` (the error controller cannot meet
+the tolerance: an unstable model), a displacement beyond :data:`MAX_DISPLACEMENT` or a body angle
+beyond :data:`MAX_ANGLE` (a diverging response; the equations hold for small angles), less than :data:`STALL_WINDOW` x :data:`STALL_MEAN_STEP` (1e-7 s) advanced in the last
+:data:`STALL_WINDOW` trial steps, or more trial steps than ``max_steps`` (default
+:func:`step_budget`).
 """
 from __future__ import annotations
 
@@ -28,6 +35,26 @@ _EN = np.array(_E)
 
 class _StageFailure(Exception):
     pass
+
+
+class IntegrationError(RuntimeError):
+    """The integration cannot make progress (see the module docstring)."""
+
+
+#: smallest step size [s]; a step rejected at it ends the run
+H_MIN = 1e-10
+#: the model's domain: body and wheel displacements [m] and body angles [rad] (small angles)
+MAX_DISPLACEMENT = 10.0
+MAX_ANGLE = 1.0
+#: trial steps over which at least STALL_WINDOW * STALL_MEAN_STEP seconds must be advanced
+STALL_WINDOW = 2000
+STALL_MEAN_STEP = 1e-7
+
+
+def step_budget(t_span: float, h_max: float) -> int:
+    """Default bound on the trial steps of a run over ``t_span`` seconds: 100 times the steps at
+    ``h_max``, at least 200 000 (a random-road run at rtol 1e-5 takes about 800 per second)."""
+    return int(max(200_000, 100 * t_span / h_max))
 
 
 def fast_output_reader(damper, names=("f", "f_damp", "valve", "lossPower")):
@@ -65,8 +92,10 @@ class VehicleCoSimulation:
     """Integrate a :class:`FullCar` over a road at constant speed with one damper per corner."""
 
     def __init__(self, car: FullCar, road, speed: float, dampers, rtol: float = 1e-6, atol_rel: float = 1e-5,
-                 h_max: float = 2e-3, y0=None, kinks: bool = True, reset_dampers: bool = True):
+                 h_max: float = 2e-3, y0=None, kinks: bool = True, reset_dampers: bool = True,
+                 max_steps: int | None = None):
         self.car = car
+        self.max_steps = max_steps
         self.eq = VehicleEquations(car)
         self.inputs = WheelInputs(car, road, speed)
         if len(dampers) != self.eq.nc:
@@ -178,9 +207,35 @@ class VehicleCoSimulation:
                 hi = mid
         return 0.5 * (lo + hi)
 
+    def _no_progress(self, why):
+        return IntegrationError(f"{self.car.name}: no progress at t = {self.t:.6g} s after {self.n_accepted} "
+                                f"accepted and {self.n_rejected} rejected steps: {why}; the parameters make the "
+                                "model unstable or too stiff for the explicit integrator")
+
+    def _check_domain(self, y):
+        nb, nq = self.eq.nb, self.eq.nq
+        q = np.abs(y[:nq])
+        ang = float(q[1:nb].max())
+        disp = max(float(q[0]), float(q[nb:].max()))
+        if not (ang <= MAX_ANGLE and disp <= MAX_DISPLACEMENT):
+            raise self._no_progress(f"the response diverged (largest displacement {disp:.3g} m, body angle "
+                                    f"{ang:.3g} rad; the model holds up to {MAX_DISPLACEMENT:g} m and "
+                                    f"{MAX_ANGLE:g} rad)")
+
     def advance(self, t_end: float, progress=None):
-        """Integrate up to exactly t_end. ``progress``: optional callable(t) after accepted steps."""
+        """Integrate up to exactly t_end. ``progress``: optional callable(t) after accepted steps.
+        Raises :class:`IntegrationError` if the run cannot make progress (module docstring)."""
+        budget = self.max_steps or step_budget(t_end - self.t, self.h_max)
+        n_try0 = self.n_accepted + self.n_rejected
+        mark_n, mark_t = n_try0, self.t
         while self.t < t_end - 1e-14 * max(1.0, abs(t_end)):
+            n_try = self.n_accepted + self.n_rejected
+            if n_try - n_try0 >= budget:
+                raise self._no_progress(f"{budget} trial steps (the step budget) did not reach t = {t_end:g} s")
+            if n_try - mark_n >= STALL_WINDOW:
+                if self.t - mark_t < STALL_WINDOW * STALL_MEAN_STEP:
+                    raise self._no_progress(f"the last {n_try - mark_n} trial steps advanced {self.t - mark_t:.3g} s")
+                mark_n, mark_t = n_try, self.t
             t, y, k1 = self.t, self.y, self._k1
             target = t_end
             while self._bps and self._bps[0] <= t + 1e-14:
@@ -217,7 +272,7 @@ class VehicleCoSimulation:
                 self.h = 0.25 * h
                 self._last = self._sv0
                 if self.h < 1e-12:
-                    raise RuntimeError(f"step size underflow at t={t}: gas volume V0 + A_R*s_rel <= 0?")
+                    raise IntegrationError(f"step size underflow at t={t}: gas volume V0 + A_R*s_rel <= 0?")
                 continue
             K, y_new, err, cmax = res
             if err <= 1.0:
@@ -228,6 +283,7 @@ class VehicleCoSimulation:
                 self._k1 = K[6]
                 self.n_accepted += 1
                 self._append()
+                self._check_domain(y_new)
                 if progress is not None:
                     progress(self.t)
                 fac = 0.9 * err ** -0.2 if err > 0 else 5.0
@@ -236,12 +292,15 @@ class VehicleCoSimulation:
                     self.h = h * fac
             else:
                 self.n_rejected += 1
+                if h <= H_MIN * (1 + 1e-9) or not math.isfinite(err):
+                    raise self._no_progress(f"a step of {h:.3g} s (the smallest) was rejected with a local error "
+                                            f"{err:.3g} times the tolerance")
                 self.h = h * max(0.2, 0.9 * err ** -0.2)
                 self._last = self._sv0
             cm = max(c * mu for c, mu in zip(cmax, self.eq.mu_inv))
             if cm > 0:
                 self.h = min(self.h, 0.9 * 3.3 / cm)
-            self.h = min(max(self.h, 1e-10), self.h_max)
+            self.h = min(max(self.h, H_MIN), self.h_max)
         return self
 
     def trajectory(self):
