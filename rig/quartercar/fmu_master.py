@@ -214,6 +214,28 @@ def set_parameters(fmu, variables, params: DamperParams):
     fmu.setReal(reals, rv)
 
 
+class FmuParameterError(ValueError):
+    """The FMU refused a parameter set in :meth:`FmuDamper.configure`: ``function`` is the FMI call
+    that failed, ``messages`` the FMU's own error messages (name, value, allowed range, unit)."""
+
+    def __init__(self, function: str, messages: list, params):
+        self.function, self.messages, self.params = function, list(messages), params
+        super().__init__(f"{function} refused the parameters: " + ("; ".join(self.messages) or "no message"))
+
+
+def _fmu_log_lines(text: str):
+    """(error messages, other lines) of fmpy's printed log ('[ERROR] msg' per line)."""
+    errors, other = [], []
+    for line in text.splitlines():
+        for tag in ("[ERROR] ", "[FATAL] ", "[DISCARD] "):
+            if line.startswith(tag):
+                errors.append(line[len(tag):])
+                break
+        else:
+            other.append(line)
+    return errors, other
+
+
 class FmuDamper:
     """The HydraulicDamper FMU (FMI 2.0 or 3.0, see :func:`open_fmu`) driven through fmpy's
     FMU2Slave / FMU3Slave, with a low-overhead fast path."""
@@ -244,15 +266,32 @@ class FmuDamper:
         return self.vars[name].valueReference
 
     def configure(self, params: DamperParams, start_time: float = 0.0):
-        """(Re)initialise the FMU with the given parameters."""
+        """(Re)initialise the FMU with the given parameters. A parameter set the FMU refuses (a value
+        outside its range, an inconsistent set) raises :class:`FmuParameterError` with the FMU's
+        own messages (fmpy's logger prints them; they are collected here instead), and the next
+        call starts from fmi2Reset."""
+        import contextlib
+        import io
+        import sys
+        from fmpy.fmi1 import FMICallException
         fmu = self.fmu
-        if self._initialized:
-            fmu.reset()
-        set_parameters(fmu, self.vars, params)
-        fmu.setupExperiment(startTime=start_time)
-        fmu.enterInitializationMode()
-        fmu.exitInitializationMode()
-        self._initialized = True
+        log = io.StringIO()
+        try:
+            with contextlib.redirect_stdout(log):
+                if self._initialized:
+                    fmu.reset()
+                self._initialized = True  # from here on the instance needs a reset before the next set-up
+                set_parameters(fmu, self.vars, params)
+                fmu.setupExperiment(startTime=start_time)
+                fmu.enterInitializationMode()
+                fmu.exitInitializationMode()
+        except FMICallException as e:
+            self.params = None
+            self._kinks_cache = None
+            errors, _ = _fmu_log_lines(log.getvalue())
+            raise FmuParameterError(e.function, errors, params) from None
+        if log.getvalue():  # what the FMU logged while accepting the parameters goes out as before
+            sys.stdout.write(log.getvalue())
         self.params = params
         self._kinks_cache = None
 
@@ -320,7 +359,8 @@ class FmuDamper:
 
     def close(self):
         try:
-            self.fmu.terminate()
+            if self.params is not None:  # not after a refused configuration (the instance is in the error state)
+                self.fmu.terminate()
         finally:
             self.fmu.freeInstance()
 
