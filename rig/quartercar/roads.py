@@ -396,11 +396,17 @@ class RoadCsvError(ValueError):
 def read_road_csv(path: str):
     """Read a road CSV -> (basis, left, right) with basis 'time' or 'distance' and TableTracks
     over t [s] or s [m]. Column names as in :data:`CSV_FORMATS`; anything else raises a
-    :class:`RoadCsvError` that names the expected columns and the ones found."""
-    with open(path, newline="") as fh:
-        reader = csv.DictReader(fh)
-        cols = [c.strip() for c in (reader.fieldnames or [])]
-        rows = [{(k or "").strip(): v for k, v in r.items()} for r in reader]
+    :class:`RoadCsvError` that names the expected columns and the ones found; so do a file that
+    cannot be read and a value that is not a finite number (with its line)."""
+    try:
+        with open(path, newline="") as fh:
+            reader = csv.DictReader(fh)
+            cols = [c.strip() for c in (reader.fieldnames or [])]
+            rows = [{(k or "").strip(): v for k, v in r.items()} for r in reader]
+    except OSError as e:
+        raise RoadCsvError(f"road CSV {path}: cannot be read ({e.strerror or e})") from None
+    except (UnicodeDecodeError, csv.Error) as e:
+        raise RoadCsvError(f"road CSV {path}: not a text CSV file ({e})") from None
 
     def need(msg):
         raise RoadCsvError(f"road CSV {path}: {msg}; found columns {cols or '(none)'}; expected "
@@ -421,16 +427,23 @@ def read_road_csv(path: str):
         need(f"{basis}-based profile without '{both}' or '{lc}'+'{rc}'")
 
     def col(name):
-        try:
-            return [float(r[name]) for r in rows]
-        except (TypeError, ValueError) as e:
-            raise RoadCsvError(f"road CSV {path}: column {name!r} has a non-numeric value ({e})") from None
+        out = []
+        for line, r in enumerate(rows, start=2):
+            try:
+                v = float(r[name])
+            except (TypeError, ValueError):
+                v = None
+            if v is None or not math.isfinite(v):
+                raise RoadCsvError(f"road CSV {path}: column {name!r}, line {line}: {r[name]!r} is not a finite number")
+            out.append(v)
+        return out
 
-    x = col(key)
+    x, zl = col(key), col(names[0])
+    zr = zl if names[0] == names[1] else col(names[1])
     try:
-        left = TableTrack(x, col(names[0]), label=path)
-        right = left if names[0] == names[1] else TableTrack(x, col(names[1]), label=path)
-    except ValueError as e:
+        left = TableTrack(x, zl, label=path)
+        right = left if names[0] == names[1] else TableTrack(x, zr, label=path)
+    except ValueError as e:  # TableTrack's own checks (two samples at least, increasing t or s)
         raise RoadCsvError(f"road CSV {path}: {e}") from None
     return basis, left, right
 
@@ -448,10 +461,21 @@ def road_from_csv(path: str, speed: float | None = None) -> Road:
     return Road(left, right, label=f"CSV {path}")
 
 
+def _z_blocks(track: Track, s, terms: int = 1 << 22):
+    """track.z(s) in blocks of distances, so that a harmonic sum holds at most ``terms`` terms at a time."""
+    n = len(getattr(track, "n", ())) or 1
+    step = max(1, terms // n)
+    return np.concatenate([np.asarray(track.z(s[i:i + step]), dtype=float) for i in range(0, len(s), step)]
+                          or [np.zeros(0)])
+
+
 def write_road_csv(path: str, road: Road, length: float, ds: float = 0.05):
     """Sample a road every ds metres into a distance-based CSV (s, z_left, z_right)."""
+    if not (length > 0 and ds > 0 and math.isfinite(length) and math.isfinite(ds)):
+        raise ValueError(f"need a length > 0 and a sampling distance ds > 0, got length {length}, ds {ds}")
     s = np.arange(0.0, length + 0.5 * ds, ds)
-    zl, zr = road.left.z(s), road.right.z(s)
+    zl = _z_blocks(road.left, s)
+    zr = zl if road.right is road.left else _z_blocks(road.right, s)
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["s", "z_left", "z_right"])
