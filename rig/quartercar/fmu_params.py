@@ -96,9 +96,19 @@ _TRUE = ("true", "1", "yes", "on")
 _FALSE = ("false", "0", "no", "off")
 
 
+def declared_range(info: ParamInfo) -> str:
+    """'[0, inf] (unit m2)': the modelDescription's min/max and unit of a parameter."""
+    def b(x, inf):
+        return inf if x is None else f"{x:g}"
+    unit = f" (unit {info.unit})" if info.unit else ""
+    return f"[{b(info.min, '-inf')}, {b(info.max, 'inf')}]{unit}"
+
+
 def parse_value(info: ParamInfo, value, source: str = "--set"):
-    """Convert a text (or an already typed value) to the parameter's type; check its declared range."""
+    """Convert a text (or an already typed value) to the parameter's type; check its declared range.
+    A refusal (ValueError) names the source, the parameter, the value and the declared range."""
     name = info.name
+    where = f"{source} {name}={value}"
     if info.type == "Boolean":
         if isinstance(value, bool):
             return value
@@ -107,24 +117,24 @@ def parse_value(info: ParamInfo, value, source: str = "--set"):
             return True
         if t in _FALSE:
             return False
-        raise ValueError(f"{source} {name}={value}: {name} is a Boolean (true/false)")
+        raise ValueError(f"{where}: {name} is a Boolean (true/false)")
     if info.type == "Integer":
         try:
             if isinstance(value, float) and not value.is_integer():
                 raise ValueError
             x = int(str(value).strip()) if not isinstance(value, (int, float)) else int(value)
         except ValueError:
-            raise ValueError(f"{source} {name}={value}: {name} is an Integer") from None
+            raise ValueError(f"{where}: {name} is an Integer; the FMU declares {name} in {declared_range(info)}") from None
     elif info.type == "Real":
         try:
             x = float(value)
         except (TypeError, ValueError):
-            raise ValueError(f"{source} {name}={value}: {name} is a Real") from None
+            raise ValueError(f"{where}: {name} is a Real; the FMU declares {name} in {declared_range(info)}") from None
         if not math.isfinite(x):
-            raise ValueError(f"{source} {name}={value}: not a finite number")
+            raise ValueError(f"{where}: {name} = {value} is not a finite number; the FMU declares {name} in "
+                             f"{declared_range(info)}")
     else:
         raise ValueError(f"{source} {name}: parameters of type {info.type} are not supported")
     if (info.min is not None and x < info.min) or (info.max is not None and x > info.max):
-        raise ValueError(f"{source} {name}={value}: outside the FMU's declared range "
-                         f"[{info.min if info.min is not None else '-inf'}, {info.max if info.max is not None else 'inf'}]")
+        raise ValueError(f"{where}: {name} = {value} is outside the FMU's declared range {declared_range(info)}")
     return x
