@@ -27,12 +27,22 @@ import numpy as np
 from .damper_ref import DamperParams
 
 
-from .cli_support import CliError, fmu_path, parse_case, reject_with, resolve  # noqa: E402
+from .cli_support import (CliError, Parser, check_dampers, check_scheduler, check_stiffness, fmu_path,  # noqa: E402
+                          input_file, number, number_list, output_dir, output_file, parse_case, reject_with,
+                          resolve)
+
+# allowed values of the numeric options (argparse types; the --help texts show them)
+FREQ = dict(lo=0.0, hi=100.0, lo_open=True, unit="Hz")
+POSITIVE_NUMBER = number(0.0, lo_open=True)
+SPEED = number(0.0, 100.0, lo_open=True, unit="m/s")
+WORKERS = number(1, 64, integer=True)
 
 
 def _settings(args, vehicle_cls):
     args.fmu = fmu_path(args)
-    return resolve(args, args.fmu, vehicle_cls)
+    st = resolve(args, args.fmu, vehicle_cls)
+    check_scheduler(getattr(args, "scheduler", None))
+    return st
 
 
 def _case_params(spec, st, fmu):
@@ -44,6 +54,17 @@ def _case_params(spec, st, fmu):
         raise CliError(f"case {spec!r}: {e}") from None
 
 
+def _check_quartercar_runs(args, st, model_cls, checks, t_span, span_opt):
+    """Before any simulation: every damper parameter set through the FMU once, the vehicle model's
+    stiffest mode against the explicit integrator's step budget."""
+    import dataclasses
+    check_dampers(args.fmu, checks, st)
+    values = {f.name: f.default for f in dataclasses.fields(model_cls)}
+    values.update(st.vehicle)
+    for p, _, _ in checks:
+        check_stiffness(model_cls.__name__, st, values, [p], t_span, span_opt)
+
+
 def _no_relief_override(st, what):
     if "relief" in st.damper:
         raise CliError(f"{st.source.get('relief', '--set')} relief=...: {what} sets relief itself per case "
@@ -51,12 +72,24 @@ def _no_relief_override(st, what):
 
 
 def _freqs(args, refine=True):
-    if args.freqs:
-        f = np.array([float(f) for f in args.freqs.split(",")])
+    """The frequencies of --freqs or --fmin/--fmax/--nfreq, with --refine's; every one checked."""
+    if args.freqs is not None:
+        f = np.array(number_list(args.freqs, "--freqs", **FREQ))
     else:
+        if args.nfreq > 1 and not args.fmin < args.fmax:
+            raise CliError(f"--fmin {args.fmin:g} --fmax {args.fmax:g}: --fmin must be below --fmax "
+                           f"(or --nfreq 1)")
         f = np.geomspace(args.fmin, args.fmax, args.nfreq)
     if refine and getattr(args, "refine", None):
-        a, b, d = (float(x) for x in args.refine.split(":"))
+        parts = args.refine.split(":")
+        try:
+            a, b, d = (float(x) for x in parts)
+        except ValueError:
+            raise CliError(f"--refine {args.refine}: expected a:b:step in Hz (e.g. 10.9:11.4:0.05), or '' for none") from None
+        if not (0 < a <= b <= FREQ["hi"] and d > 0 and np.isfinite(d)):
+            raise CliError(f"--refine {args.refine}: expected a:b:step with 0 < a <= b <= {FREQ['hi']:g} Hz and step > 0")
+        if (b - a) / d > 10000:
+            raise CliError(f"--refine {args.refine}: {int((b - a) / d) + 1} frequencies, at most 10001 allowed")
         f = np.union1d(f, np.round(np.arange(a, b + 0.5 * d, d), 10))
     return f
 
@@ -74,14 +107,25 @@ def _damper_args(p, vehicle_help="m_s=400"):
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
+def _vehicle_epilog(model_cls, title):
+    """The vehicle parameters of --set with their declared ranges (quartercar.vehicle_params)."""
+    import dataclasses
+    from .vehicle_params import describe
+    defaults = {f.name: f.default for f in dataclasses.fields(model_cls)}
+    return f"{title} (--set NAME=VALUE; checked before any run):\n" + describe(model_cls, defaults)
+
+
 def _dask_args(p):
-    p.add_argument("--workers", type=int, default=2, help="Dask worker processes (1 = serial, default 2)")
+    p.add_argument("--workers", type=WORKERS, default=2,
+                   help="Dask worker processes, 1-64 (1 = serial, default 2)")
     p.add_argument("--scheduler", default=None, help="dask.distributed scheduler address (tcp://host:8786)")
 
 
 def _steady_args(p):
-    p.add_argument("--tol", type=float, default=1e-3, help="steady-state tolerance (default 1e-3)")
-    p.add_argument("--t-max", type=float, default=60.0, help="max simulated time per frequency [s]")
+    p.add_argument("--tol", type=number(0.0, 1.0, lo_open=True, hi_open=True), default=1e-3,
+                   help="steady-state tolerance, in (0, 1) (default 1e-3)")
+    p.add_argument("--t-max", type=number(0.0, 3600.0, lo_open=True, unit="s"), default=60.0,
+                   help="max simulated time per frequency [s], in (0, 3600] (default 60)")
 
 
 def _common(p):
@@ -99,18 +143,30 @@ def cmd_figures(args):
     from .bump import transient
     from .sweep import sweep, write_csv, _damper
     from .model import Bump
-    out = args.out
-    os.makedirs(out, exist_ok=True)
-    only = set(args.only.split(",")) if args.only else set(F.FIGURES)
-    unknown = only - set(F.FIGURES)
-    if unknown:
-        raise SystemExit(f"unknown figures {sorted(unknown)}; known: {sorted(F.FIGURES)}")
-    from .model import QuarterCar
+    out = output_dir(args.out, "--out")
+    output_dir(args.copy_to, "--copy-to")
+    if args.only is not None:
+        only = {x.strip() for x in args.only.split(",")}
+        unknown = sorted(only - set(F.FIGURES))
+        if unknown or not args.only.strip():
+            raise CliError(f"--only {args.only}: unknown figure {', '.join(map(repr, unknown)) or '(none given)'}; "
+                           f"known: {', '.join(sorted(F.FIGURES))}")
+    else:
+        only = set(F.FIGURES)
+    from .model import SDOF, QuarterCar
     st = _settings(args, QuarterCar)
     _no_relief_override(st, "figures")
     ov = st.damper
     veh = tuple(sorted(st.vehicle.items()))
     freqs = _freqs(args)
+    _freqs(args, refine=False)
+    t_span = max(args.t_max, args.bump_time)
+    _check_quartercar_runs(args, st, QuarterCar, [(c.damper, None, ()) for c in F.quartercar_cases(ov, vehicle=veh)
+                                                  + F.bump_cases(ov)], t_span, "--t-max/--bump-time")
+    check_dampers(args.fmu, [(c.damper, None, ()) for c in F.sdof_cases(ov)], st)
+    for c in F.sdof_cases(ov):
+        check_stiffness("SDOF", st, {"m": SDOF.m, "k": SDOF.k}, [c.damper], args.t_max, "--t-max")
+    os.makedirs(out, exist_ok=True)
     progress = not args.no_progress
     paths = []
     qc_rows, bump_series = [], {}
@@ -203,14 +259,30 @@ def cmd_claims(args):
     if fixed:
         raise CliError(f"{st.source.get(fixed[0], '--set')} {fixed[0]}=...: the claims command sets "
                        "relief (per case), reliefSplit and k (per column) itself; remove it")
+    output_file(args.out, "--out")
+    output_file(args.csv, "--csv")
     veh = tuple(sorted(st.vehicle.items()))
     freqs = _freqs(args)
+    from .figures import bump_cases, quartercar_cases
+    k_t = QuarterCar(**dict(veh)).k_t
+    checks = []
+    for _, _, form in C.FORMS:
+        o = {**st.damper, **{k: (k_t if v == "k_t" else v) for k, v in form.items()}}
+        checks += [(c.damper, None, ()) for c in quartercar_cases(o, vehicle=veh) + bump_cases(o)]
+    _check_quartercar_runs(args, st, QuarterCar, checks, max(args.t_max, args.bump_time), "--t-max/--bump-time")
     t0 = time.perf_counter()
     road = Bump(h=args.bump_h, u0=args.bump_u0, speed=args.bump_speed)
     given = None
     if args.rows:
         from .sweep import read_csv
-        given = read_csv(args.rows)
+        input_file(args.rows, "--rows")
+        try:
+            given = read_csv(args.rows)
+        except (KeyError, ValueError, UnicodeDecodeError) as e:
+            raise CliError(f"--rows {args.rows}: not a sweep CSV written by --csv ({type(e).__name__}: {e})") from None
+        lacking = [c for c in ("case", "model", "freq_hz", "status") if not given or c not in given[0]]
+        if lacking:
+            raise CliError(f"--rows {args.rows}: not a sweep CSV written by --csv (no column {', '.join(lacking)})")
     try:
         rows, _, results = C.compute(args.fmu, freqs, n_workers=args.workers, scheduler=args.scheduler,
                                      progress=not args.no_progress, options=_opts(args), vehicle=veh,
@@ -235,11 +307,17 @@ def cmd_claims(args):
 def cmd_sweep(args):
     from .model import QuarterCar, SDOF
     from .sweep import Case, sweep, write_csv
-    st = _settings(args, QuarterCar if args.model == "quartercar" else SDOF)
+    model_cls = QuarterCar if args.model == "quartercar" else SDOF
+    st = _settings(args, model_cls)
+    output_file(args.out, "--out")
     veh = tuple(sorted(st.vehicle.items()))
-    cases = [Case(name, p, args.model, veh) for name, p in (_case_params(s, st, args.fmu) for s in args.case)]
-    rows = sweep(cases, _freqs(args), args.fmu, n_workers=args.workers, scheduler=args.scheduler,
+    specs = [(s, _case_params(s, st, args.fmu)) for s in args.case]
+    freqs = _freqs(args)
+    _check_quartercar_runs(args, st, model_cls, [(p, s, ()) for s, (_, p) in specs], args.t_max, "--t-max")
+    cases = [Case(name, p, args.model, veh) for _, (name, p) in specs]
+    rows = sweep(cases, freqs, args.fmu, n_workers=args.workers, scheduler=args.scheduler,
                  progress=not args.no_progress, options=_opts(args))
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     write_csv(rows, args.out)
     print(f"wrote {len(rows)} rows to {args.out}")
     return 0
@@ -263,18 +341,21 @@ def cmd_bump(args):
     from .roads import RoadCsvError
     from .sweep import _damper
     st = _settings(args, QuarterCar)
+    output_file(args.out, "--out")
     model = QuarterCar(**st.vehicle)
     if args.road_csv:
         reject_with(args, "--road-csv", {"bump_h": "--bump-h", "bump_u0": "--bump-u0", "bump_speed": "--bump-speed"})
         try:
             road = TableInput.from_csv(args.road_csv)
         except RoadCsvError as e:
-            raise CliError(str(e)) from None
+            raise CliError(f"--road-csv: {e}") from None
     else:
         road = Bump(h=0.1524 if args.bump_h is None else args.bump_h,
                     u0=-0.2524 if args.bump_u0 is None else args.bump_u0,
                     speed=5.0 if args.bump_speed is None else args.bump_speed)
-    cases = [_case_params(spec, st, args.fmu) for spec in args.case]
+    specs = [(spec, _case_params(spec, st, args.fmu)) for spec in args.case]
+    _check_quartercar_runs(args, st, QuarterCar, [(p, s, ()) for s, (_, p) in specs], args.bump_time, "--bump-time")
+    cases = [c for _, c in specs]
     cols = {}
     for name, p in tqdm(cases, desc="bump", disable=args.no_progress, file=sys.stderr):
         d = _damper(args.fmu, p)
@@ -289,27 +370,33 @@ def cmd_bump(args):
     return 0
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m quartercar", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+def build_parser():
+    from .model import SDOF, QuarterCar
+    ap = Parser(prog="python -m quartercar", description=__doc__,
+                formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
+    qc_epilog = _vehicle_epilog(QuarterCar, "quarter-car parameters")
+    sd_epilog = _vehicle_epilog(SDOF, "single-DOF parameters (sweep --model sdof; vehicle.m, vehicle.k)")
+    raw = argparse.RawDescriptionHelpFormatter
 
     def freq_args(p):
-        p.add_argument("--fmin", type=float, default=0.5)
-        p.add_argument("--fmax", type=float, default=20.0)
-        p.add_argument("--nfreq", type=int, default=61, help="log-spaced frequencies (default 61)")
-        p.add_argument("--freqs", default=None, help="explicit comma-separated frequencies [Hz]")
+        p.add_argument("--fmin", type=number(**FREQ), default=0.5, help="lowest frequency [Hz], in (0, 100]")
+        p.add_argument("--fmax", type=number(**FREQ), default=20.0, help="highest frequency [Hz], in (0, 100]")
+        p.add_argument("--nfreq", type=number(1, 10000, integer=True), default=61,
+                       help="log-spaced frequencies, 1-10000 (default 61)")
+        p.add_argument("--freqs", default=None, help="explicit comma-separated frequencies [Hz], each in (0, 100]")
 
     def bump_args(p, defaults=True):
-        p.add_argument("--bump-time", type=float, default=3.0, help="simulated time [s]")
-        p.add_argument("--bump-h", type=float, default=0.1524 if defaults else None,
-                       help="bump radius/height [m] (default 0.1524)")
-        p.add_argument("--bump-u0", type=float, default=-0.2524 if defaults else None,
+        p.add_argument("--bump-time", type=number(0.0, 100.0, lo_open=True, unit="s"), default=3.0,
+                       help="simulated time [s], in (0, 100] (default 3)")
+        p.add_argument("--bump-h", type=POSITIVE_NUMBER, default=0.1524 if defaults else None,
+                       help="bump radius/height [m], > 0 (default 0.1524)")
+        p.add_argument("--bump-u0", type=number(unit="m"), default=-0.2524 if defaults else None,
                        help="bump position at t = 0 [m] (default -0.2524)")
-        p.add_argument("--bump-speed", type=float, default=5.0 if defaults else None,
-                       help="speed over the bump [m/s] (default 5)")
+        p.add_argument("--bump-speed", type=SPEED, default=5.0 if defaults else None,
+                       help="speed over the bump [m/s], in (0, 100] (default 5)")
 
-    pf = sub.add_parser("figures", help="reproduce the paper's figures")
+    pf = sub.add_parser("figures", help="reproduce the paper's figures", epilog=qc_epilog, formatter_class=raw)
     pf.add_argument("--out", default="results", help="output folder (default results/)")
     pf.add_argument("--only", default=None, help="comma-separated subset: fig03,fig04,fig06,fig07,fig08,"
                                                   "fig10,fig11,fig12,fig13,fig_fv")
@@ -322,7 +409,8 @@ def main(argv=None):
     _common(pf)
     pf.set_defaults(func=cmd_figures)
 
-    pc = sub.add_parser("claims", help="the paper's claims for every relief form side by side (markdown)")
+    pc = sub.add_parser("claims", help="the paper's claims for every relief form side by side (markdown)",
+                        epilog=qc_epilog, formatter_class=raw)
     pc.add_argument("--out", default="results/claims.md",
                     help="markdown file (default results/claims.md; docs/claims.md is the committed one: "
                          "a part after its '## Notes' heading is kept)")
@@ -337,7 +425,8 @@ def main(argv=None):
     _common(pc)
     pc.set_defaults(func=cmd_claims)
 
-    ps = sub.add_parser("sweep", help="transmissibility sweep of custom cases to CSV")
+    ps = sub.add_parser("sweep", help="transmissibility sweep of custom cases to CSV",
+                        epilog=qc_epilog + "\n" + sd_epilog, formatter_class=raw)
     ps.add_argument("--case", action="append", required=True,
                     help="conv:n=2 | mod:n=2,nu=1.0[,k=...] (repeatable)")
     ps.add_argument("--model", choices=["quartercar", "sdof"], default="quartercar")
@@ -346,7 +435,8 @@ def main(argv=None):
     _common(ps)
     ps.set_defaults(func=cmd_sweep)
 
-    pb = sub.add_parser("bump", help="bump / road-profile transient of custom cases to CSV")
+    pb = sub.add_parser("bump", help="bump / road-profile transient of custom cases to CSV", epilog=qc_epilog,
+                        formatter_class=raw)
     pb.add_argument("--case", action="append", required=True)
     pb.add_argument("--road-csv", default=None, help="time-based road profile CSV with columns t [s], x_i [m]")
     pb.add_argument("--out", default="results/bump_custom.csv")
@@ -356,9 +446,36 @@ def main(argv=None):
 
     from .vehicle_cli import add_subcommands
     add_subcommands(sub, _damper_args, _dask_args)
+    return ap
 
-    args = ap.parse_args(argv)
-    return args.func(args)
+
+def _failure(e) -> str:
+    """One line for an error met during a run (after the checks of the input)."""
+    from .fmu_master import FmuParameterError
+    if isinstance(e, FmuParameterError):
+        return f"the FMU refused the damper parameters: {'; '.join(e.messages) or e}"
+    if isinstance(e, OSError) and e.filename:
+        return f"{e.filename}: {e.strerror or e}"
+    if isinstance(e, (RuntimeError, ValueError, OSError)):
+        return str(e) or type(e).__name__
+    return (f"{type(e).__name__}: {e} (an unexpected error; QUARTERCAR_TRACEBACK=1 shows where, please report it)")
+
+
+def main(argv=None):
+    """The CLI. Every refusal or failure is one line on stderr and a non-zero exit status: 2 for an
+    input refused before any simulation, 1 for a failure during a run (set QUARTERCAR_TRACEBACK=1
+    for the traceback instead)."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except CliError:
+        raise
+    except KeyboardInterrupt:
+        raise CliError("interrupted", status=130) from None
+    except Exception as e:  # noqa: BLE001 - the one place that turns any failure into one line
+        if os.environ.get("QUARTERCAR_TRACEBACK"):
+            raise
+        raise CliError(_failure(e), status=1) from None
 
 
 if __name__ == "__main__":

@@ -2,15 +2,33 @@
 from __future__ import annotations
 
 import csv
+import math
 import os
 import shutil
 import sys
 import time
 
-from .cli_support import CliError, fmu_path, parse_case, reject_with, resolve
+from .cli_support import (CliError, check_dampers, check_scheduler, check_stiffness, fmu_path, number, number_list,
+                          output_dir, output_file, parse_case, reject_with, resolve)
 from .vehicle import FullCar
 
 EVENT_FIELDS = {"bump": ("h", "s0"), "pothole": ("depth", "length", "s0"), "ramp": ("height", "length", "s0")}
+#: allowed event parameters [m]: (lo, open) - h, depth, length > 0; s0 >= 0 (ahead of the front axle at t = 0)
+EVENT_RANGES = {"h": (0.0, True), "depth": (0.0, True), "length": (0.0, True), "s0": (0.0, False),
+                "height": (-math.inf, False)}
+
+# allowed values of the numeric options (argparse types; the --help texts show them)
+SPEED = number(0.0, 100.0, lo_open=True, unit="m/s")
+RUN_TIME = number(0.0, 3600.0, lo_open=True, unit="s")
+RTOL = number(1e-10, 0.1, unit="")
+SEED = number(0, integer=True)
+#: longest ISO 8608 road period [m] (its harmonic table grows with it) and of a written road
+MAX_ROAD_LENGTH = 10000.0
+ROAD_LENGTH = number(0.0, MAX_ROAD_LENGTH, lo_open=True, unit="m")
+#: most output samples of a time series (--time / --dt-out) and of a written road (--length / --ds)
+MAX_SAMPLES = 1_000_000
+#: most harmonic terms the road command sums (samples x harmonics x tracks; about 10 s)
+MAX_ROAD_TERMS = 200_000_000
 
 
 def _lr(text):
@@ -25,20 +43,41 @@ def _lr(text):
     return rho
 
 
-def _road_spec(args, speed, t_end):
-    """Road description from --road / --road-csv and its options; options of another road refused."""
+def _road_class(text):
+    from .roads import ISO_CLASSES
+    c = str(text).strip().upper()
+    if c not in ISO_CLASSES:
+        raise CliError(f"--road-class {text}: an ISO 8608 class {', '.join(ISO_CLASSES)}")
+    return c
+
+
+def _road_spec(args, speed, t_end, speeds_opt="--speed", time_opt="--time"):
+    """Road description from --road / --road-csv and its options, every value checked (a road CSV
+    is read here); options of another road refused. ``speed``/``t_end``: the fastest run, None
+    for the road command."""
     event_opts = {"event": "--event", "side": "--side"}
     iso_opts = {"road_class": "--road-class", "seed": "--seed", "lr": "--lr", "road_length": "--road-length"}
     if args.road_csv:
         if args.road is not None:
             raise CliError("--road and --road-csv exclude each other")
         reject_with(args, "--road-csv", {**event_opts, **iso_opts})
+        from .roads import RoadCsvError, road_from_csv
+        try:
+            road_from_csv(args.road_csv, speed=speed)
+        except RoadCsvError as e:
+            raise CliError(f"--road-csv: {e}") from None
         return {"kind": "csv", "path": args.road_csv}
     kind = args.road or "iso"
     if kind == "iso":
         reject_with(args, "--road iso", event_opts)
-        length = args.road_length or max(300.0, speed * t_end + 50.0)
-        return {"kind": "iso", "class": (args.road_class or "C").upper(), "seed": args.seed or 0,
+        length = args.road_length
+        if length is None and speed is not None:
+            length = max(300.0, speed * t_end + 50.0)
+            if length > MAX_ROAD_LENGTH:
+                raise CliError(f"{speeds_opt} {speed:g} m/s with {time_opt} {t_end:g} s: the ISO 8608 road would be "
+                               f"{length:g} m long (speed x time + 50 m), at most {MAX_ROAD_LENGTH:g} m allowed; "
+                               "lower the speed or the time, or give a shorter --road-length (the road repeats)")
+        return {"kind": "iso", "class": _road_class(args.road_class or "C"), "seed": args.seed or 0,
                 "lr": _lr(args.lr) if args.lr is not None else "independent", "length": length}
     if kind == "flat":
         reject_with(args, "--road flat", {**event_opts, **iso_opts})
@@ -47,9 +86,31 @@ def _road_spec(args, speed, t_end):
     spec = {"kind": kind, "side": args.side or "left"}
     for it in args.event or []:
         k, eq, v = it.partition("=")
+        k = k.strip()
         if not eq or k not in EVENT_FIELDS[kind]:
-            raise CliError(f"--event {it}: {kind} parameters are {', '.join(EVENT_FIELDS[kind])} (KEY=VALUE)")
-        spec[k] = float(v)
+            raise CliError(f"--event {it}: {kind} parameters are {', '.join(EVENT_FIELDS[kind])} (KEY=VALUE, in m)")
+        lo, lo_open = EVENT_RANGES[k]
+        try:
+            x = float(v)
+        except ValueError:
+            x = math.nan
+        if not (math.isfinite(x) and (x > lo if lo_open else x >= lo)):
+            allowed = "any finite number" if lo == -math.inf else (f"> {lo:g}" if lo_open else f">= {lo:g}")
+            raise CliError(f"--event {it}: {k} must be {allowed} [m]")
+        spec[k] = x
+    if kind == "bump":
+        from .roads import HalfRoundBump
+        h, s0 = spec.get("h", HalfRoundBump.h), spec.get("s0", HalfRoundBump.s0)
+        if s0 < h:
+            raise CliError(f"--event s0={s0:g}: the bump (radius h = {h:g} m) must lie ahead of the front axle "
+                           "at t = 0: s0 >= h")
+    if speed is not None:
+        from .roads import HalfRoundBump, Pothole, Ramp
+        default = {"bump": HalfRoundBump, "pothole": Pothole, "ramp": Ramp}[kind]
+        start = spec.get("s0", default.s0) - (spec.get("h", default.h) if kind == "bump" else 0.0)
+        if start >= speed * t_end:
+            raise CliError(f"--event s0={spec.get('s0', default.s0):g}: the {kind} starts {start:g} m ahead, beyond the "
+                           f"{speed * t_end:g} m the front axle travels ({speeds_opt} {speed:g} m/s x {time_opt} {t_end:g} s)")
     return spec
 
 
@@ -58,8 +119,30 @@ def _cases(args, st, fmu):
     out = []
     for spec in args.case or ["mod:n=2,nu=1.0"]:
         name, kw = parse_case(spec, st, fmu)
-        out.append(VehicleCase(name, tuple(sorted(kw.items())), st.corner_tuple(), tuple(sorted(st.vehicle.items()))))
+        out.append((spec, VehicleCase(name, tuple(sorted(kw.items())), st.corner_tuple(),
+                                      tuple(sorted(st.vehicle.items())))))
     return out
+
+
+def _check_runs(args, st, specs, t_span, span_opt):
+    """Before any simulation: every corner's damper parameters through the FMU once (eq. 15's k and
+    m derived from the car unless set), the car's stiffest mode against the step budget."""
+    from .vehicle_study import corner_keys
+    car = FullCar(**st.vehicle)
+    values = {f: getattr(car, f) for f in FullCar.parameter_names()}
+    o = st.origin
+    checks, per_case = [], []
+    for spec, case in specs:
+        params = case.corner_params(car)
+        per_case.append(params)
+        checks += [(p, spec, tuple(corner_keys(c.name))) for p, c in zip(params, car.corners)]
+    derived = {"k": ", ".join(o[("vehicle", n)] for n in ("k_sf", "k_sr") if ("vehicle", n) in o)
+               or "eq. (15)'s k (the corner's spring rate k_sf or k_sr)",
+               "m": ", ".join(o[("vehicle", n)] for n in ("m_s", "a", "b") if ("vehicle", n) in o)
+               or "eq. (15)'s m (the corner's sprung mass from m_s, a, b)"}
+    check_dampers(args.fmu, checks, st, derived)
+    for params in per_case:
+        check_stiffness("FullCar", st, values, params, t_span, span_opt)
 
 
 def _vehicle_settings(args):
@@ -69,10 +152,21 @@ def _vehicle_settings(args):
         if "half" in st.vehicle:
             raise CliError("--half and --set half=... exclude each other")
         st.vehicle["half"] = True
+    if st.vehicle.get("half"):
         bad = [g for g in st.corners if g in ("FL", "FR", "RL", "RR")]
         if bad:
             raise CliError(f"--set {bad[0]}.*: a half car has corners F and R (or front/rear), not {bad[0]}")
+    check_scheduler(getattr(args, "scheduler", None))
     return st
+
+
+def _samples(t_end, dt, opts=("--time", "--dt-out")):
+    n = round(t_end / dt) + 1
+    if dt > t_end:
+        raise CliError(f"{opts[1]} {dt:g} s is longer than {opts[0]} {t_end:g} s")
+    if n > MAX_SAMPLES:
+        raise CliError(f"{opts[0]} {t_end:g} with {opts[1]} {dt:g}: {n} output samples, at most {MAX_SAMPLES} allowed")
+    return n
 
 
 def _write_rows(path, rows):
@@ -92,15 +186,17 @@ def cmd_fullcar(args):
     from .figures import write_columns_csv
     from .vehicle_study import run_case
     st = _vehicle_settings(args)
+    output_file(args.out, "--out")
+    output_file(args.kpi_out, "--kpi-out")
+    _samples(args.time, args.dt_out)
     road = _road_spec(args, args.speed, args.time)
-    cases = _cases(args, st, args.fmu)
+    specs = _cases(args, st, args.fmu)
+    _check_runs(args, st, specs, args.time, "--time")
+    cases = [c for _, c in specs]
     cols, rows = {}, []
     opts = {"rtol": args.rtol, "atol_rel": args.rtol, "dt_out": args.dt_out, "kinks": args.rtol <= 1e-6}
     for c in cases:
-        try:
-            r = run_case(c, road, args.speed, args.time, args.fmu, opts, progress=not args.no_progress)
-        except ValueError as e:  # e.g. a road CSV error
-            raise CliError(str(e)) from None
+        r = run_case(c, road, args.speed, args.time, args.fmu, opts, progress=not args.no_progress)
         k = kpi.compute(r)
         rows.append({"case": c.name, "label": c.title, "model": r.car.name, **k, "n_steps": r.n_steps,
                      "wall_s": r.wall_s})
@@ -127,11 +223,17 @@ def _mk(path):
 
 def cmd_road(args):
     from . import roads
-    spec = _road_spec(args, 1.0, 0.0)
-    if spec["kind"] == "csv":
-        raise CliError("road writes generated roads; --road-csv is an input of fullcar/kpi")
+    output_file(args.out, "--out")
+    output_file(args.psd_png, "--psd-png")
+    spec = _road_spec(args, None, None)
+    n = _samples(args.length, args.ds, ("--length", "--ds"))
     if spec["kind"] == "iso":
         spec["length"] = args.road_length or args.length
+        terms = 2 * n * max(1, round((2.83 - 0.011) * spec["length"]))
+        if terms > MAX_ROAD_TERMS:
+            raise CliError(f"--length {args.length:g} with --ds {args.ds:g} (road period {spec['length']:g} m): "
+                           f"{terms:.3g} harmonic terms to sum, at most {MAX_ROAD_TERMS:.0e} allowed; use a larger "
+                           "--ds or a shorter --length/--road-length")
     from .vehicle_study import make_road
     road = make_road(spec)
     roads.write_road_csv(_mk(args.out), road, args.length, args.ds)
@@ -161,23 +263,20 @@ def cmd_road(args):
     return 0
 
 
-def _speeds(text):
-    try:
-        v = [float(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise CliError(f"--speeds {text}: comma-separated speeds in m/s") from None
-    if not v or min(v) <= 0:
-        raise CliError(f"--speeds {text}: speeds must be > 0")
-    return v
+def _speeds(text, opt="--speeds"):
+    return number_list(text, opt, lo=0.0, hi=100.0, lo_open=True, unit="m/s", max_len=1000)
 
 
 def cmd_kpi(args):
     from .vehicle_study import sweep
     st = _vehicle_settings(args)
-    cases = _cases(args, st, args.fmu)
+    output_file(args.out, "--out")
     speeds = _speeds(args.speeds)
+    specs = _cases(args, st, args.fmu)
     opts = {"rtol": args.rtol, "atol_rel": args.rtol, "kinks": args.rtol <= 1e-6, "h_max": 4e-3 if args.rtol > 1e-6 else 2e-3}
-    road = _road_spec(args, max(speeds), args.time)  # one road for every speed
+    road = _road_spec(args, max(speeds), args.time, "--speeds")  # one road for every speed
+    _check_runs(args, st, specs, args.time, "--time")
+    cases = [c for _, c in specs]
     pts = [(c, road, v, args.time, opts, False) for c in cases for v in speeds]
     rows = sweep(pts, args.fmu, n_workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress,
                  desc="KPI sweep")
@@ -198,17 +297,24 @@ def cmd_vehicle_figures(args):
             raise CliError(f"--set {key}=...: vehicle-figures varies {key} itself over its damper settings")
     base = tuple(sorted(st.damper.items()))
     veh = tuple(sorted(st.vehicle.items()))
-    os.makedirs(args.out, exist_ok=True)
+    output_dir(args.out, "--out")
+    output_dir(args.copy_to, "--copy-to")
     t0 = time.perf_counter()
     opts = {"rtol": args.rtol, "atol_rel": args.rtol, "kinks": False, "h_max": 4e-3}
     speeds = _speeds(args.speeds)
     if args.psd_speed not in speeds:
         raise CliError(f"--psd-speed {args.psd_speed:g} must be one of --speeds {args.speeds}")
     tmax = max(speeds + [args.tradeoff_speed])
-    road = {"kind": "iso", "class": args.road_class.upper(), "seed": args.seed, "lr": _lr(args.lr),
-            "length": max(300.0, tmax * args.time + 50)}
+    length = max(300.0, tmax * args.time + 50)
+    if length > MAX_ROAD_LENGTH:
+        raise CliError(f"--speeds/--tradeoff-speed {tmax:g} m/s with --time {args.time:g} s: the ISO 8608 road would "
+                       f"be {length:g} m long (speed x time + 50 m), at most {MAX_ROAD_LENGTH:g} m allowed")
+    road = {"kind": "iso", "class": _road_class(args.road_class), "seed": args.seed, "lr": _lr(args.lr),
+            "length": length}
     sc = [VehicleCase(c.name, c.damper, st.corner_tuple(), veh, c.label) for c in speed_cases(base, veh)]
     tc = [VehicleCase(c.name, c.damper, st.corner_tuple(), veh, c.label) for c in tradeoff_cases(base, veh)]
+    _check_runs(args, st, [(None, c) for c in sc + tc], max(args.time, 1.5), "--time")
+    os.makedirs(args.out, exist_ok=True)
     if args.quick:  # a small subset (tests)
         sc, tc, speeds = sc[::2], tc[::6], speeds[:2]
     pts = [(c, road, v, args.time, opts, v == args.psd_speed) for c in sc for v in speeds]
@@ -258,9 +364,11 @@ def _road_args(p, csv_ok=True):
         p.add_argument("--road-csv", default=None,
                        help="road CSV: t [s] + x_i (or x_i_left, x_i_right) [m], or s [m] + z (or z_left, z_right) [m]")
     p.add_argument("--road-class", default=None, help="ISO 8608 class A-H (default C)")
-    p.add_argument("--seed", type=int, default=None, help="random-road seed (default 0)")
+    p.add_argument("--seed", type=SEED, default=None, help="random-road seed, an integer >= 0 (default 0)")
     p.add_argument("--lr", default=None, help="left/right tracks: independent (default), identical or a correlation")
-    p.add_argument("--road-length", type=float, default=None, help="random-road period length [m]")
+    p.add_argument("--road-length", type=ROAD_LENGTH, default=None,
+                   help=f"random-road period length [m], in (0, {MAX_ROAD_LENGTH:g}] (default: the distance driven + 50 m, "
+                        "at least 300 m)")
     p.add_argument("--event", action="append", metavar="KEY=VALUE",
                    help="event parameters (bump: h, s0; pothole: depth, length, s0; ramp: height, length, s0) [m]")
     p.add_argument("--side", choices=["left", "right", "both"], default=None, help="track of the event (default left)")
@@ -268,13 +376,19 @@ def _road_args(p, csv_ok=True):
 
 def add_subcommands(sub, damper_args, dask_args):
     veh_help = "m_s=1500, front.nu=1.2, RL.n=4"
-    pf = sub.add_parser("fullcar", help="full (or --half) car on a road: time series CSV + KPIs")
+    import argparse
+    from .cli import _vehicle_epilog
+    epilog = _vehicle_epilog(FullCar, "vehicle parameters")
+    raw = argparse.RawDescriptionHelpFormatter
+    pf = sub.add_parser("fullcar", help="full (or --half) car on a road: time series CSV + KPIs", epilog=epilog,
+                        formatter_class=raw)
     pf.add_argument("--case", action="append", help="damper of every corner: conv:n=2 | mod:n=2,nu=1.0 (repeatable)")
     pf.add_argument("--half", action="store_true", help="half car (pitch plane: heave, pitch, two wheels)")
-    pf.add_argument("--speed", type=float, default=20.0, help="vehicle speed [m/s] (default 20)")
-    pf.add_argument("--time", type=float, default=5.0, help="simulated time [s] (default 5)")
-    pf.add_argument("--rtol", type=float, default=1e-5, help="integrator tolerance (default 1e-5)")
-    pf.add_argument("--dt-out", type=float, default=1e-3, help="output step [s] (default 1e-3)")
+    pf.add_argument("--speed", type=SPEED, default=20.0, help="vehicle speed [m/s], in (0, 100] (default 20)")
+    pf.add_argument("--time", type=RUN_TIME, default=5.0, help="simulated time [s], in (0, 3600] (default 5)")
+    pf.add_argument("--rtol", type=RTOL, default=1e-5, help="integrator tolerance, in [1e-10, 0.1] (default 1e-5)")
+    pf.add_argument("--dt-out", type=number(0.0, 1.0, lo_open=True, unit="s"), default=1e-3,
+                    help=f"output step [s], in (0, 1], at most {MAX_SAMPLES} samples (default 1e-3)")
     pf.add_argument("--out", default="results/fullcar.csv")
     pf.add_argument("--kpi-out", default=None, help="KPIs of each case into this CSV")
     _road_args(pf)
@@ -282,38 +396,45 @@ def add_subcommands(sub, damper_args, dask_args):
     pf.set_defaults(func=cmd_fullcar)
 
     pr = sub.add_parser("road", help="write an ISO 8608 random road (or an event) as a distance-based CSV")
-    pr.add_argument("--length", type=float, default=200.0, help="length written [m] (default 200)")
-    pr.add_argument("--ds", type=float, default=0.05, help="sampling distance [m] (default 0.05)")
+    pr.add_argument("--length", type=ROAD_LENGTH, default=200.0,
+                    help=f"length written [m], in (0, {MAX_ROAD_LENGTH:g}] (default 200)")
+    pr.add_argument("--ds", type=number(0.0, 10.0, lo_open=True, unit="m"), default=0.05,
+                    help=f"sampling distance [m], in (0, 10], at most {MAX_SAMPLES} samples (default 0.05)")
     pr.add_argument("--out", default="results/road.csv")
     pr.add_argument("--psd-png", default=None, help="also plot the tracks' PSD against ISO 8608 into this PNG")
+    pr.add_argument("--no-progress", action="store_true", help="no progress bars (the road command has none; "
+                                                                "accepted like on the other commands)")
     _road_args(pr, csv_ok=False)
     pr.set_defaults(func=cmd_road, road_csv=None)
 
-    pk = sub.add_parser("kpi", help="ride / road-holding KPIs of damper cases over speeds (Dask sweep)")
+    pk = sub.add_parser("kpi", help="ride / road-holding KPIs of damper cases over speeds (Dask sweep)",
+                        epilog=epilog, formatter_class=raw)
     pk.add_argument("--case", action="append", help="conv:n=2 | mod:n=2,nu=1.0 (repeatable)")
     pk.add_argument("--half", action="store_true")
-    pk.add_argument("--speeds", default="10,20,30", help="comma-separated speeds [m/s] (default 10,20,30)")
-    pk.add_argument("--time", type=float, default=5.0, help="simulated time per run [s] (default 5)")
-    pk.add_argument("--rtol", type=float, default=1e-5)
+    pk.add_argument("--speeds", default="10,20,30",
+                    help="comma-separated speeds [m/s], each in (0, 100] (default 10,20,30)")
+    pk.add_argument("--time", type=RUN_TIME, default=5.0, help="simulated time per run [s], in (0, 3600] (default 5)")
+    pk.add_argument("--rtol", type=RTOL, default=1e-5, help="integrator tolerance, in [1e-10, 0.1] (default 1e-5)")
     pk.add_argument("--out", default="results/kpi.csv")
     _road_args(pk)
     damper_args(pk, veh_help)
     dask_args(pk)
     pk.set_defaults(func=cmd_kpi)
 
-    pv = sub.add_parser("vehicle-figures", help="full-car figures: PSD, KPIs vs speed, trade-off, pothole")
+    pv = sub.add_parser("vehicle-figures", help="full-car figures: PSD, KPIs vs speed, trade-off, pothole",
+                        epilog=epilog, formatter_class=raw)
     pv.add_argument("--out", default="results")
     pv.add_argument("--copy-to", default=None, help="also copy the PNGs here (e.g. docs/figures)")
     pv.add_argument("--half", action="store_true")
-    pv.add_argument("--road-class", default="C")
-    pv.add_argument("--seed", type=int, default=1)
+    pv.add_argument("--road-class", default="C", help="ISO 8608 class A-H (default C)")
+    pv.add_argument("--seed", type=SEED, default=1, help="random-road seed, an integer >= 0 (default 1)")
     pv.add_argument("--lr", default="independent")
-    pv.add_argument("--speeds", default="10,15,20,30", help="speeds of the KPI-vs-speed figure [m/s]")
-    pv.add_argument("--psd-speed", type=float, default=20.0, help="speed of the PSD figure [m/s] (one of --speeds)")
-    pv.add_argument("--tradeoff-speed", type=float, default=20.0, help="speed of the trade-off chart [m/s]")
-    pv.add_argument("--event-speed", type=float, default=10.0, help="speed over the pothole [m/s]")
-    pv.add_argument("--time", type=float, default=5.0, help="simulated time per random-road run [s]")
-    pv.add_argument("--rtol", type=float, default=1e-5)
+    pv.add_argument("--speeds", default="10,15,20,30", help="speeds of the KPI-vs-speed figure [m/s], each in (0, 100]")
+    pv.add_argument("--psd-speed", type=SPEED, default=20.0, help="speed of the PSD figure [m/s] (one of --speeds)")
+    pv.add_argument("--tradeoff-speed", type=SPEED, default=20.0, help="speed of the trade-off chart [m/s], in (0, 100]")
+    pv.add_argument("--event-speed", type=SPEED, default=10.0, help="speed over the pothole [m/s], in (0, 100]")
+    pv.add_argument("--time", type=RUN_TIME, default=5.0, help="simulated time per random-road run [s], in (0, 3600]")
+    pv.add_argument("--rtol", type=RTOL, default=1e-5, help="integrator tolerance, in [1e-10, 0.1] (default 1e-5)")
     pv.add_argument("--quick", action="store_true", help="a small subset of cases and speeds (tests)")
     damper_args(pv, veh_help)
     dask_args(pv)
