@@ -120,12 +120,26 @@ def sh(cmd, cwd, timeout=None, env=None):
 
 
 class Scratch:
-    def __init__(self, work: pathlib.Path, commit: str, tests_rev: str | None):
-        self.work, self.commit, self.tests_rev = work, commit, tests_rev
+    def __init__(self, work: pathlib.Path, commit: str | None, tests_rev: str | None):
+        self.work, self.commit, self.tests_rev = work, commit, tests_rev  # commit None: the work tree
         self.repo = work / "repo"
         self.target = work / "target"
         self.env = {k: v for k, v in os.environ.items() if k not in ("HYDRAULIC_DAMPER_FMU", "PYTHONPATH",
                                                                      "CARGO_TARGET_DIR", "HYDRAULIC_DAMPER_PRESETS")}
+
+    def snapshot_worktree(self):
+        """The checkout's tracked files as they are now (uncommitted changes included), mtimes
+        kept, copied once into work/pristine: every fault starts from the same snapshot."""
+        self.pristine = self.work / "pristine"
+        if self.pristine.exists():
+            shutil.rmtree(self.pristine)
+        files = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True).stdout
+        for rel in files.decode().split("\0"):
+            src = ROOT / rel
+            if rel and src.is_file() and not src.is_symlink():
+                dst = self.pristine / rel
+                dst.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(src, dst)
 
     def _archive(self, rev, dest, paths=()):
         tar = subprocess.run(["git", "archive", "--format=tar", rev, *paths], cwd=ROOT, capture_output=True,
@@ -137,7 +151,10 @@ class Scratch:
         if self.repo.exists():
             shutil.rmtree(self.repo)
         self.repo.mkdir(parents=True)
-        self._archive(self.commit, self.repo)
+        if self.commit:
+            self._archive(self.commit, self.repo)
+        else:
+            shutil.copytree(self.pristine, self.repo, dirs_exist_ok=True, copy_function=shutil.copy2)
         if self.tests_rev:
             shutil.rmtree(self.repo / "tests" / "python")
             self._archive(self.tests_rev, self.repo, ["tests/python"])
@@ -190,6 +207,8 @@ def apply(repo: pathlib.Path, path: str, old: str, new: str):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--commit", default="HEAD", help="the code under test (default HEAD)")
+    ap.add_argument("--worktree", action="store_true",
+                    help="test the checkout's tracked files as they are now (uncommitted changes included)")
     ap.add_argument("--tests-rev", default=None, help="take tests/python from this revision (the 'before' run)")
     ap.add_argument("--work", default="/tmp/plant_faults", help="scratch directory (kept across runs)")
     ap.add_argument("--only", default=None, help="comma-separated fault names")
@@ -211,9 +230,12 @@ def main(argv=None):
         return 0
     commit = subprocess.run(["git", "rev-parse", args.commit], cwd=ROOT, capture_output=True, text=True,
                             check=True).stdout.strip()
-    sc = Scratch(pathlib.Path(args.work), commit, args.tests_rev)
+    sc = Scratch(pathlib.Path(args.work), None if args.worktree else commit, args.tests_rev)
+    code = f"the work tree on {commit[:12]}" if args.worktree else commit[:12]
     sc.seed_target()
-    print(f"code {commit[:12]}, tests {args.tests_rev or commit[:12]}; scratch {sc.repo}", flush=True)
+    if args.worktree:
+        sc.snapshot_worktree()
+    print(f"code {code}, tests {args.tests_rev or 'of the code'}; scratch {sc.repo}", flush=True)
     sc.lay_out()
     print(f"baseline build {sc.build():.0f} s", flush=True)
     deselect = []
@@ -225,8 +247,8 @@ def main(argv=None):
         print(f"control: {tail} ({dt:.0f} s)", flush=True)
         # -x stops at the first failure: deselect it and run again until the control passes
         while failed:
-            if any(not x.startswith("tests/") for x in failed):
-                raise SystemExit(f"control run failed without a test id: {failed} {tail}")
+            if any("::" not in x for x in failed):
+                raise SystemExit(f"the control run fails outside a test (collection?): {failed} {tail}")
             deselect += failed
             print(f"  deselected (fails without a fault): {failed}", flush=True)
             failed, tail, dt = sc.pytest(union, deselect, timeout=7200)
@@ -262,11 +284,11 @@ def main(argv=None):
         by = f"`{r['by']}`" if r["caught"] else f"**{r['by']}**"
         print(f"| {r['name']} | `{r['file']}` | {r['what']} | {by} |")
     print()
-    print(f"caught {n} of {len(rows)} (code {commit[:12]}, tests {args.tests_rev or commit[:12]})")
+    print(f"caught {n} of {len(rows)} (code {code}, tests {args.tests_rev or 'of the code'})")
     if deselect:
         print(f"deselected because they fail without a fault: {', '.join(deselect)}")
     if args.json:
-        pathlib.Path(args.json).write_text(json.dumps(dict(commit=commit, tests_rev=args.tests_rev, rows=rows,
+        pathlib.Path(args.json).write_text(json.dumps(dict(code=code, tests_rev=args.tests_rev, rows=rows,
                                                            deselected=deselect), indent=1))
     if not args.keep and sc.repo.exists():
         shutil.rmtree(sc.repo)
