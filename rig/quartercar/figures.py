@@ -73,6 +73,25 @@ STYLES = ["-", "--", "-.", ":", (0, (5, 1, 1, 1))]
 COLORS = ["k", "tab:red", "tab:blue", "tab:green", "tab:purple"]
 
 
+def log_ticks(ax, which="both"):
+    """Readable ticks on log axes: labels at 1, 2, 5 x 10^k (plain numbers, not only the decades),
+    fewer when the axis spans many decades."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    def fmt(v, _pos):
+        return f"{v:g}"
+    for axis, scale in (("x", ax.get_xscale()), ("y", ax.get_yscale())):
+        if scale != "log" or which not in (axis, "both"):
+            continue
+        a = ax.xaxis if axis == "x" else ax.yaxis
+        lo, hi = (ax.get_xlim() if axis == "x" else ax.get_ylim())
+        decades = np.log10(max(hi, lo) / max(min(hi, lo), 1e-300))
+        subs = (1.0, 2.0, 5.0) if decades <= 3.5 else (1.0,)
+        a.set_major_locator(LogLocator(base=10, subs=subs))
+        a.set_major_formatter(FuncFormatter(fmt))
+        a.set_minor_formatter(NullFormatter())
+
+
 def _freq_axes(ax, fmin, fmax):
     ax.set_xscale("log")
     ax.set_xlim(fmin, fmax)
@@ -143,6 +162,7 @@ def sweep_figure(name, rows, out_dir, fmin=0.5, fmax=FMAX_DEFAULT, dpi=130):
         note += "\nFAILED (not drawn): " + ", ".join(failed)
     ax.text(0.01, 0.01, note, transform=ax.transAxes, fontsize=7, va="bottom", alpha=0.8)
     ax.legend(fontsize=8)
+    log_ticks(ax)
     return _save(fig, name, out_dir, dpi)
 
 
@@ -213,6 +233,7 @@ def force_velocity_figure(data, out_dir, v_max=0.05, dpi=130):
     for a in (a1, a2):
         a.grid(True, which="both", alpha=0.3)
         a.legend(fontsize=8)
+    log_ticks(a2)
     return _save(fig, "fig_fv", out_dir, dpi)
 
 

@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .figures import COLORS, STYLES  # noqa: E402
+from .figures import COLORS, STYLES, log_ticks  # noqa: E402
 
 FILES = {"psd": "vehicle_accel_psd.png", "speed": "vehicle_kpi_speed.png", "tradeoff": "vehicle_tradeoff.png",
          "event": "vehicle_pothole.png"}
@@ -46,6 +46,7 @@ def psd_figure(rows, out_dir, title=""):
     ax.set_title(title or "Full car: seat vertical acceleration PSD", fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="lower left")
+    log_ticks(ax, "x")
     return _save(fig, out_dir, "psd")
 
 
@@ -69,20 +70,43 @@ def speed_figure(rows, out_dir, title=""):
     return _save(fig, out_dir, "speed")
 
 
+def _place_labels(ax, labels, fontsize=6):
+    """Point labels that do not pile on one another: each label goes to the first of a ring of
+    offsets around its point whose box overlaps no label placed before (in display space)."""
+    fig = ax.figure
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    placed = []
+    offsets = [(4, 2), (4, -8), (-4, 2), (-4, -8), (4, 10), (-4, 10), (4, -16), (-4, -16), (12, 2), (-12, 2)]
+    for x, y, txt, color in sorted(labels, key=lambda L: (L[1], L[0])):
+        for dx, dy in offsets:
+            t = ax.annotate(txt, (x, y), fontsize=fontsize, xytext=(dx, dy), textcoords="offset points", color=color,
+                            ha="left" if dx > 0 else "right")
+            bb = t.get_window_extent(renderer).expanded(1.05, 1.1)
+            if not any(bb.overlaps(p) for p in placed):
+                placed.append(bb)
+                break
+            t.remove()
+        else:  # crowded everywhere: the first offset, with a leader line
+            t = ax.annotate(txt, (x, y), fontsize=fontsize, xytext=offsets[0], textcoords="offset points",
+                            color=color, arrowprops=dict(arrowstyle="-", lw=0.4, color=color))
+            placed.append(t.get_window_extent(renderer))
+
+
 def tradeoff_figure(rows, out_dir, title=""):
     fig, ax = plt.subplots(figsize=(7.5, 5.2))
     marks = {(False, False): ("s", "k", "conventional"), (True, False): ("o", "tab:red", "modified (paper eq. 11)"),
-             (True, True): ("^", "tab:blue", "modified, split relief (errata 7)")}
+             (True, True): ("^", "tab:blue", "modified, split relief (D7)")}
     seen = set()
+    labels = []
     for r in rows:
         key = (bool(r["relief"]), bool(r["relief"]) and bool(r["reliefSplit"]))
         m, c, lab = marks[key]
         ax.plot(r["tyre_load_rms_rel_max"], r["a_wz"], m, color=c, mfc="none" if key[1] else c, ms=6,
                 label=None if key in seen else lab)
         seen.add(key)
-        txt = f"n={int(r['n'])}" + (f" ν={r['nu']:g}" if r["relief"] else "")
-        ax.annotate(txt, (r["tyre_load_rms_rel_max"], r["a_wz"]), fontsize=6, xytext=(3, 2),
-                    textcoords="offset points", color=c)
+        labels.append((r["tyre_load_rms_rel_max"], r["a_wz"], f"n={int(r['n'])}" + (f" ν={r['nu']:g}" if r["relief"] else ""), c))
+    _place_labels(ax, labels)
     ax.set_xlabel("road holding: dynamic tyre load RMS / static load (worst corner) [-]")
     ax.set_ylabel("comfort: a_wz, ISO 2631-1 W_k-weighted RMS seat acceleration [m/s²]")
     ax.set_title(title or "Comfort / road-holding trade-off over damper settings", fontsize=10)

@@ -3,7 +3,7 @@
 A :class:`VehicleCase` holds the damper parameter overrides (for all corners, and per corner or
 axle: keys ``FL``/``FR``/``RL``/``RR``/``F``/``R`` or ``front``/``rear``) and vehicle overrides. Each
 corner's FMU gets the paper's damper with ``k`` = that corner's spring rate and ``m`` = its sprung
-mass (errata 6's default reading for eq. 15), unless ``k``/``m`` are set explicitly.
+mass (D6's default reading for eq. 15), unless ``k``/``m`` are set explicitly.
 
 A road is described by a small dict (so that Dask workers rebuild it from the seed):
 ``{"kind": "iso", "class": "C", "seed": 1, "lr": "independent", "length": 300}``,
@@ -188,7 +188,7 @@ def sweep(points, fmu_path: str, n_workers: int = 1, scheduler: str | None = Non
 # --------------------------------------------------------------------------- standard case sets
 def tradeoff_cases(base=(), vehicle=()):
     """Damper settings of the comfort / road-holding chart: conventional n = 2, 4, 6, 8; modified
-    n = 2, 4, 6 x nu = 0.7, 1.0, 1.5 with the paper's relief form and the split form (errata 7)."""
+    n = 2, 4, 6 x nu = 0.7, 1.0, 1.5 with the paper's relief form and the split form (D7)."""
     b = tuple(base)
     v = tuple(vehicle)
     out = []
