@@ -95,7 +95,7 @@ def _road_spec(args, speed, t_end, speeds_opt="--speed", time_opt="--time"):
         except ValueError:
             x = math.nan
         if not (math.isfinite(x) and (x > lo if lo_open else x >= lo)):
-            allowed = "any finite number" if lo == -math.inf else (f"> {lo:g}" if lo_open else f">= {lo:g}")
+            allowed = "a finite number" if lo == -math.inf else (f"> {lo:g}" if lo_open else f">= {lo:g}")
             raise CliError(f"--event {it}: {k} must be {allowed} [m]")
         spec[k] = x
     if kind == "bump":
@@ -153,9 +153,10 @@ def _vehicle_settings(args):
             raise CliError("--half and --set half=... exclude each other")
         st.vehicle["half"] = True
     if st.vehicle.get("half"):
-        bad = [g for g in st.corners if g in ("FL", "FR", "RL", "RR")]
+        bad = [(g, n) for g in st.corners if g in ("FL", "FR", "RL", "RR") for n in st.corners[g]]
         if bad:
-            raise CliError(f"--set {bad[0]}.*: a half car has corners F and R (or front/rear), not {bad[0]}")
+            raise CliError(f"{st.origin.get(bad[0], '--set ' + bad[0][0] + '.*')}: a half car has corners F and R "
+                           f"(or front/rear), not {bad[0][0]}")
     check_scheduler(getattr(args, "scheduler", None))
     return st
 

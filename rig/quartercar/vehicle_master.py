@@ -292,7 +292,7 @@ class VehicleCoSimulation:
                     self.h = h * fac
             else:
                 self.n_rejected += 1
-                if h <= H_MIN * (1 + 1e-9) or not math.isfinite(err):
+                if h <= H_MIN * (1 + 1e-9):
                     raise self._no_progress(f"a step of {h:.3g} s (the smallest) was rejected with a local error "
                                             f"{err:.3g} times the tolerance")
                 self.h = h * max(0.2, 0.9 * err ** -0.2)
