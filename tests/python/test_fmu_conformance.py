@@ -40,6 +40,7 @@ INTERFACE = {
     "lossPower": (18, "output", "continuous", "Real"),
     "energy": (19, "output", "continuous", "Real"),
     "f_rod": (20, "output", "continuous", "Real"),
+    "f_fric": (21, "output", "continuous", "Real"),
     "rho": (100, "parameter", "fixed", "Real"),
     "Cd1": (101, "parameter", "fixed", "Real"),
     "Cd2": (102, "parameter", "fixed", "Real"),
@@ -66,6 +67,12 @@ INTERFACE = {
     "a1_scale_compression": (126, "parameter", "fixed", "Real"),
     "a2_scale_rebound": (127, "parameter", "fixed", "Real"),
     "a2_scale_compression": (128, "parameter", "fixed", "Real"),
+    "c_ls_rebound": (130, "parameter", "fixed", "Real"),
+    "c_ls_compression": (131, "parameter", "fixed", "Real"),
+    "c_hs_rebound": (132, "parameter", "fixed", "Real"),
+    "c_hs_compression": (133, "parameter", "fixed", "Real"),
+    "F_friction": (134, "parameter", "fixed", "Real"),
+    "v_friction": (135, "parameter", "fixed", "Real"),
     "lambda": (200, "calculatedParameter", "fixed", "Real"),
     "alpha": (201, "calculatedParameter", "fixed", "Real"),
     "p12_limit": (202, "calculatedParameter", "tunable", "Real"),
@@ -87,6 +94,11 @@ PER_DIRECTION = dict(reliefSetting=1, p_relief_rebound=11750.6, p_relief_compres
                      F_relief_rebound=29.76, F_relief_compression=29.76, a1_scale_rebound=1.0,
                      a1_scale_compression=1.0, a2_scale_rebound=1.0, a2_scale_compression=1.0)
 PAPER.update(PER_DIRECTION)
+#: The terms of docs/model.md D16 at their start values: all off (tests/python/
+#: test_damper_terms.py checks their physics).
+TERMS = dict(c_ls_rebound=0.0, c_ls_compression=0.0, c_hs_rebound=0.0, c_hs_compression=0.0,
+             F_friction=0.0, v_friction=0.01)
+PAPER.update(TERMS)
 
 #: A physically valid parameter set in which every value differs from the paper's.
 CUSTOM = dict(rho=870.0, Cd1=0.62, Cd2=0.81, A_P=3.1e-3, A_R=4.2e-4, a1=2.2e-6, a2=4.5e-6,
@@ -97,7 +109,9 @@ CUSTOM = dict(rho=870.0, Cd1=0.62, Cd2=0.81, A_P=3.1e-3, A_R=4.2e-4, a1=2.2e-6, 
 CUSTOM_PER_DIRECTION = dict(reliefSetting=3, p_relief_rebound=2.0e4, p_relief_compression=9.0e3,
                             F_relief_rebound=60.0, F_relief_compression=25.0,
                             a1_scale_rebound=1.3, a1_scale_compression=0.8,
-                            a2_scale_rebound=1.6, a2_scale_compression=0.7)
+                            a2_scale_rebound=1.6, a2_scale_compression=0.7,
+                            c_ls_rebound=800.0, c_ls_compression=350.0, c_hs_rebound=40.0,
+                            c_hs_compression=25.0, F_friction=15.0, v_friction=0.03)
 
 REAL_OUTPUTS = ["f", "f_gas", "f_damp", "p12", "p32", "p30", "beta", "lossPower", "energy"]
 
@@ -278,7 +292,10 @@ RANGES = {
     "p_relief_compression": (0.0, None, True), "F_relief_rebound": (0.0, None, True),
     "F_relief_compression": (0.0, None, True), "a1_scale_rebound": (0.0, None, True),
     "a1_scale_compression": (0.0, None, True), "a2_scale_rebound": (0.0, None, True),
-    "a2_scale_compression": (0.0, None, True),
+    "a2_scale_compression": (0.0, None, True), "c_ls_rebound": (0.0, None, False),
+    "c_ls_compression": (0.0, None, False), "c_hs_rebound": (0.0, None, False),
+    "c_hs_compression": (0.0, None, False), "F_friction": (0.0, None, False),
+    "v_friction": (0.0, None, True),
 }
 
 
@@ -703,7 +720,7 @@ def test_the_documentation_contains_the_model_and_cites_the_paper(hd_fmu_path):
     assert "Analysis of a Modified Passive Hydraulic Damper with Variable Damping Characteristics" in html
     model_md = (pathlib.Path(__file__).resolve().parents[2] / "docs" / "model.md").read_text()
     decisions = [line.split("—")[0].strip("* ") for line in model_md.splitlines() if line.startswith("**D") and " — " in line]
-    assert len(decisions) == 15
+    assert len(decisions) == 16
     for d in decisions:
         assert f"<strong>{d} —" in html, d
     assert "shared/paper" not in html

@@ -18,6 +18,8 @@ struct Hot {
     p30: f64,
     f_gas: f64,
     f_damp: f64,
+    /// Seal friction (D16; 0 on the paper's path).
+    f_fric: f64,
     loss: f64,
 }
 
@@ -100,6 +102,12 @@ fn real_param(p: &Params, vr: u32) -> Option<f64> {
         x if x == Vr::A1ScaleCompression as u32 => p.a1_scale_compression,
         x if x == Vr::A2ScaleRebound as u32 => p.a2_scale_rebound,
         x if x == Vr::A2ScaleCompression as u32 => p.a2_scale_compression,
+        x if x == Vr::ClsRebound as u32 => p.c_ls_rebound,
+        x if x == Vr::ClsCompression as u32 => p.c_ls_compression,
+        x if x == Vr::ChsRebound as u32 => p.c_hs_rebound,
+        x if x == Vr::ChsCompression as u32 => p.c_hs_compression,
+        x if x == Vr::FFriction as u32 => p.f_friction,
+        x if x == Vr::VFriction as u32 => p.v_friction,
         _ => return None,
     })
 }
@@ -128,6 +136,12 @@ fn real_param_mut(p: &mut Params, vr: u32) -> Option<&mut f64> {
         x if x == Vr::A1ScaleCompression as u32 => &mut p.a1_scale_compression,
         x if x == Vr::A2ScaleRebound as u32 => &mut p.a2_scale_rebound,
         x if x == Vr::A2ScaleCompression as u32 => &mut p.a2_scale_compression,
+        x if x == Vr::ClsRebound as u32 => &mut p.c_ls_rebound,
+        x if x == Vr::ClsCompression as u32 => &mut p.c_ls_compression,
+        x if x == Vr::ChsRebound as u32 => &mut p.c_hs_rebound,
+        x if x == Vr::ChsCompression as u32 => &mut p.c_hs_compression,
+        x if x == Vr::FFriction as u32 => &mut p.f_friction,
+        x if x == Vr::VFriction as u32 => &mut p.v_friction,
         _ => return None,
     })
 }
@@ -216,6 +230,38 @@ pub fn check_cross(p: &Params) -> Result<Derived, String> {
                 ));
             }
         }
+        for (what, x) in [
+            ("the low-speed pressure coefficient c_ls/alpha", dir.b_ls),
+            ("the open-valve linear coefficient", dir.lin_open),
+        ] {
+            if !x.is_finite() {
+                return Err(format!(
+                    "the parameters c_ls_{name} = {:?} N*s/m, c_hs_{name} = {:?} N*s/m, {lambda_from} give {what} = {x} in {name}, which must be finite; choose parameters of physical magnitude",
+                    dir.lin_closed, dir.c_hs
+                ));
+            }
+        }
+        // D16: the blow-off slope must not exceed the closed-valve slope at the opening, else
+        // min(|p12_raw|, ...) would keep the closed branch above v_open.
+        let c_hs_max = dir.c_hs_max(p);
+        if p.relief && dir.c_hs > c_hs_max {
+            let form = if p.relief_split {
+                "A_P*(2*c*v_open + c_ls/alpha), reliefSplit = true"
+            } else {
+                "alpha*(2*c*v_open + c_ls/alpha), reliefSplit = false"
+            };
+            return Err(format!(
+                "parameter c_hs_{name} = {:?} N*s/m exceeds the slope of the closed-valve force at the valve opening, {form}: {c_hs_max} N*s/m (v_open = {} m/s; the valve would not relieve); allowed c_hs_{name} in [0, {c_hs_max}] for these parameters",
+                dir.c_hs, dir.v_open
+            ));
+        }
+    }
+    let slope = p.f_friction / p.v_friction;
+    if !slope.is_finite() {
+        return Err(format!(
+            "the parameters F_friction = {:?} N, v_friction = {:?} m/s give the friction slope F_friction/v_friction = {slope} N*s/m, which must be finite; choose parameters of physical magnitude",
+            p.f_friction, p.v_friction
+        ));
     }
     Ok(d)
 }
@@ -241,6 +287,12 @@ fn v_bound(p: &Params, d: &Derived) -> f64 {
             loss.min(p32).min(big / cap)
         } else {
             sq.min(cube)
+        };
+        let lin = dir.lin_closed.max(dir.lin_open).max(dir.b_ls);
+        let b = if lin > 0.0 {
+            b.min(big / lin).min((big / lin).sqrt())
+        } else {
+            b
         };
         bound = bound.min(b);
     }
@@ -317,6 +369,44 @@ impl Damper {
                 p30,
                 f_gas,
                 f_damp,
+                f_fric: 0.0,
+                loss,
+            },
+            valve,
+        ))
+    }
+
+    /// [`Damper::hot_at`] with the terms of D16 on (not the paper's damper): the general path,
+    /// never on the FMI hot path (`try_set_inputs` declines, so the layer takes the slow path).
+    #[cold]
+    #[inline(never)]
+    fn hot_extended(&self, d: &Derived, s: f64, v: f64) -> Result<(Hot, i32), Refused> {
+        let p = &self.params;
+        if !(physics::gas_volume(p, s) > 0.0 && s < f64::INFINITY) {
+            return Err(Refused::Gas);
+        }
+        let (p30, f_gas) = physics::gas_force(p, s);
+        let valve = if self.tracking {
+            physics::valve_at(p, d, v)
+        } else {
+            self.valve
+        };
+        let (f_damp, f_fric, loss) = physics::force_extended(p, d, v, valve);
+        let f = f_gas + f_damp + f_fric;
+        if !(both_finite(f, loss) && v.is_finite()) {
+            return Err(if f_gas.is_finite() {
+                Refused::Damp
+            } else {
+                Refused::Gas
+            });
+        }
+        Ok((
+            Hot {
+                f,
+                p30,
+                f_gas,
+                f_damp,
+                f_fric,
                 loss,
             },
             valve,
@@ -450,6 +540,7 @@ impl Damper {
             x if x == Vr::P30 as u32 => Some(h.p30),
             x if x == Vr::LossPower as u32 => Some(h.loss),
             x if x == Vr::Energy as u32 => Some(self.energy),
+            x if x == Vr::FFric as u32 => Some(h.f_fric),
             _ => None,
         }
     }
@@ -522,9 +613,13 @@ pub const HYSTERESIS: f64 = 1e-12;
 
 /// The Reals of the state: 14 parameters, 7 model values (s_rel, v_rel, ds, dv, energy), then
 /// (appended in format 3 of the damper's bytes) the 8 per-direction parameters.
-const STATE_REALS: usize = 14 + 7 + 8;
+const STATE_REALS: usize = 14 + 7 + 8 + STATE_EXT_REALS;
 /// Where the 8 per-direction Reals start (after the flags, valves and tracking byte).
 const STATE_DIR_AT: usize = (14 + 7) * 8 + 4 + 1 + 4 + 4 + 1;
+/// The Reals of D16 (format 4): c_ls and c_hs per direction, F_friction, v_friction, appended
+/// after the relief selector.
+const STATE_EXT_REALS: usize = 6;
+const STATE_EXT_AT: usize = STATE_DIR_AT + 8 * 8 + 4;
 
 impl Model for Damper {
     const INFO: &'static crate::model::table::ModelInfo = &variables::INFO;
@@ -636,7 +731,12 @@ impl Model for Damper {
     fn check_inputs(&mut self) -> Result<(), String> {
         let d = self.derived()?;
         let (s, v) = (self.s_rel, self.v_rel);
-        match self.hot_at(&d, s, v) {
+        let at = if d.plain {
+            self.hot_at(&d, s, v)
+        } else {
+            self.hot_extended(&d, s, v)
+        };
+        match at {
             Ok((h, valve)) => {
                 self.hot = Some(h);
                 self.valve = valve;
@@ -665,6 +765,10 @@ impl Model for Damper {
         let Some(d) = self.derived.as_ref() else {
             return false;
         };
+        // The terms of D16 take the general path (the layer's slow path calls check_inputs).
+        if !d.plain {
+            return false;
+        }
         let Ok((h, valve)) = self.hot_at(d, x[0], x[1]) else {
             return false;
         };
@@ -836,7 +940,10 @@ impl Model for Damper {
         let (g, o) = self.full()?;
         let p = self.params;
         let (ps, pv) = match unknown.vr {
-            x if x == Vr::F as u32 || x == Vr::FRod as u32 => (g.df_gas_ds(&p), o.df_damp_dv),
+            x if x == Vr::F as u32 || x == Vr::FRod as u32 => {
+                (g.df_gas_ds(&p), o.df_damp_dv + o.df_fric_dv)
+            }
+            x if x == Vr::FFric as u32 => (0.0, o.df_fric_dv),
             x if x == Vr::FGas as u32 => (g.df_gas_ds(&p), 0.0),
             x if x == Vr::FDamp as u32 => (0.0, o.df_damp_dv),
             x if x == Vr::P12 as u32 => (0.0, o.dp12_dv),
@@ -938,6 +1045,17 @@ impl Model for Damper {
             out.extend_from_slice(&x.to_le_bytes());
         }
         out.extend_from_slice(&p.relief_setting.to_le_bytes());
+        // Format 4: the parameters of D16, appended.
+        for x in [
+            p.c_ls_rebound,
+            p.c_ls_compression,
+            p.c_hs_rebound,
+            p.c_hs_compression,
+            p.f_friction,
+            p.v_friction,
+        ] {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
     }
 
     fn decode(b: &[u8]) -> Result<Self, String> {
@@ -963,6 +1081,13 @@ impl Model for Damper {
         let g = |i: usize| {
             let mut a = [0u8; 8];
             a.copy_from_slice(&b[STATE_DIR_AT + 8 * i..STATE_DIR_AT + 8 * i + 8]);
+            f64::from_le_bytes(a)
+        };
+        // The parameters of D16, after the relief selector.
+        let e = |i: usize| {
+            let at = STATE_EXT_AT + 8 * i;
+            let mut a = [0u8; 8];
+            a.copy_from_slice(&b[at..at + 8]);
             f64::from_le_bytes(a)
         };
         let flags = b[at + 4];
@@ -999,6 +1124,12 @@ impl Model for Damper {
             a1_scale_compression: g(5),
             a2_scale_rebound: g(6),
             a2_scale_compression: g(7),
+            c_ls_rebound: e(0),
+            c_ls_compression: e(1),
+            c_hs_rebound: e(2),
+            c_hs_compression: e(3),
+            f_friction: e(4),
+            v_friction: e(5),
         };
         let d = Damper {
             params,

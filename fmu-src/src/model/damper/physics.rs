@@ -43,6 +43,17 @@ pub struct Params {
     pub a1_scale_compression: f64,
     pub a2_scale_rebound: f64,
     pub a2_scale_compression: f64,
+    /// Low-speed (laminar) damping per direction, N·s/m (docs/model.md D16): the raw piston
+    /// pressure is c_d·ż|ż| + (c_ls,d/α_d)·ż, so that ∂f_damp/∂ż at ż → 0± is c_ls,d. 0: off.
+    pub c_ls_rebound: f64,
+    pub c_ls_compression: f64,
+    /// Blow-off slope per direction, N·s/m (D16): above v_open,d the capped part of the force
+    /// rises with this slope instead of staying flat. 0: off.
+    pub c_hs_rebound: f64,
+    pub c_hs_compression: f64,
+    /// Seal friction f_fric = F_friction·tanh(ż/v_friction), N and m/s (D16). F_friction = 0: off.
+    pub f_friction: f64,
+    pub v_friction: f64,
 }
 
 /// `relief_setting`: (p12)_o = ν·k·X_i/α per direction, eq. (15) (the default).
@@ -88,7 +99,23 @@ impl Params {
         a1_scale_compression: 1.0,
         a2_scale_rebound: 1.0,
         a2_scale_compression: 1.0,
+        c_ls_rebound: 0.0,
+        c_ls_compression: 0.0,
+        c_hs_rebound: 0.0,
+        c_hs_compression: 0.0,
+        f_friction: 0.0,
+        v_friction: 0.01,
     };
+
+    /// No term beyond the paper's (and D15's) is on: the FMU computes exactly the paper's
+    /// damper, on the original code path (bit for bit, docs/model.md D16).
+    pub fn plain(&self) -> bool {
+        self.c_ls_rebound == 0.0
+            && self.c_ls_compression == 0.0
+            && self.c_hs_rebound == 0.0
+            && self.c_hs_compression == 0.0
+            && self.f_friction == 0.0
+    }
 }
 
 impl Default for Params {
@@ -115,6 +142,17 @@ pub struct Dir {
     /// paper's form, (A_R·λ, A_P·(p12)_o) in the split form (D7).
     pub q_open: f64,
     pub cap_open: f64,
+    /// The low-speed term of the raw piston pressure: p12_raw = c·ż|ż| + b_ls·ż, b_ls = c_ls/α
+    /// (0 when off).
+    pub b_ls: f64,
+    /// The linear coefficients of the force `q·c·ż|ż| + lin·ż + C·sgn(ż)`: closed c_ls, open
+    /// q_open·b_ls + c_hs (D16; both 0 when off). With c_hs the open cap C is
+    /// cap_open = (A_P or α)·(p12)_o − c_hs·v_open.
+    pub lin_closed: f64,
+    pub lin_open: f64,
+    /// The blow-off slope c_hs and its pressure slope c_hs/A_P (split form) or c_hs/α (eq. 11).
+    pub c_hs: f64,
+    pub dp12_open: f64,
 }
 
 /// Quantities that depend on the parameters only, derived once per parameter set.
@@ -138,6 +176,8 @@ pub struct Derived {
     pub v_open: f64,
     /// [rebound, compression].
     pub dirs: [Dir; 2],
+    /// [`Params::plain`]: none of the terms of D16 is on (the paper's code path).
+    pub plain: bool,
 }
 
 /// Index of the rebound direction (ż > 0) in [`Derived::dirs`].
@@ -146,7 +186,16 @@ pub const REBOUND: usize = 0;
 pub const COMPRESSION: usize = 1;
 
 impl Dir {
-    fn new(p: &Params, a1_scale: f64, a2_scale: f64, p_set: f64, f_set: f64) -> Dir {
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        p: &Params,
+        a1_scale: f64,
+        a2_scale: f64,
+        p_set: f64,
+        f_set: f64,
+        c_ls: f64,
+        c_hs: f64,
+    ) -> Dir {
         let n = f64::from(p.n);
         // a1·1.0 and a2·1.0 are a1 and a2 exactly: the symmetric defaults are bit-identical
         // to the formulas without scales.
@@ -164,15 +213,43 @@ impl Dir {
         } else {
             (0.0, alpha * p12_limit)
         };
+        let b_ls = c_ls / alpha;
+        // |p12_raw| = c·v² + b·v = (p12)_o at v > 0: the positive root of the quadratic,
+        // 2·p_o/(b + √(b² + 4c·p_o)) (no cancellation); √(p_o/c) without the low-speed term
+        // (the paper's, the same bits as before).
+        let v_open = if c_ls == 0.0 {
+            (p12_limit / c_p12).sqrt()
+        } else {
+            2.0 * p12_limit / (b_ls + (b_ls * b_ls + 4.0 * c_p12 * p12_limit).sqrt())
+        };
+        let area = if p.relief_split { p.a_p } else { alpha };
+        let (cap_open, dp12_open) = if c_hs == 0.0 {
+            (cap_open, 0.0)
+        } else {
+            (cap_open - c_hs * v_open, c_hs / area)
+        };
         Dir {
             lambda,
             alpha,
             p12_limit,
             c_p12,
-            v_open: (p12_limit / c_p12).sqrt(),
+            v_open,
             q_open,
             cap_open,
+            b_ls,
+            lin_closed: c_ls,
+            lin_open: q_open * b_ls + c_hs,
+            c_hs,
+            dp12_open,
         }
+    }
+
+    /// The largest blow-off slope c_hs for which the open branch stays below the closed one
+    /// above v_open (min() of D16 is then the open branch): the slope of the closed-valve
+    /// piston force (A_P or α)·∂p12_raw/∂ż at v_open.
+    pub fn c_hs_max(&self, p: &Params) -> f64 {
+        let area = if p.relief_split { p.a_p } else { self.alpha };
+        area * (2.0 * self.c_p12 * self.v_open + self.b_ls)
     }
 
     /// The branch of eq. (11) as `q·c·ż|ż| + C·sgn(ż)`: returns (q, C). Closed valve: (α, 0).
@@ -194,6 +271,8 @@ impl Derived {
             p.a2_scale_rebound,
             p.p_relief_rebound,
             p.f_relief_rebound,
+            p.c_ls_rebound,
+            p.c_hs_rebound,
         );
         let comp = Dir::new(
             p,
@@ -201,6 +280,8 @@ impl Derived {
             p.a2_scale_compression,
             p.p_relief_compression,
             p.f_relief_compression,
+            p.c_ls_compression,
+            p.c_hs_compression,
         );
         Derived {
             lambda: reb.lambda,
@@ -210,6 +291,7 @@ impl Derived {
             two_sqrt_mk: 2.0 * (p.m * p.k).sqrt(),
             v_open: reb.v_open,
             dirs: [reb, comp],
+            plain: p.plain(),
         }
     }
 
@@ -237,6 +319,9 @@ pub struct DampOut {
     pub df_damp_dv: f64,
     pub dbeta_dv: f64,
     pub dloss_dv: f64,
+    /// Seal friction (D16; 0 when off) and its ż-derivative: part of the loss power.
+    pub f_fric: f64,
+    pub df_fric_dv: f64,
 }
 
 /// The part of the outputs that depends on the displacement z only.
@@ -267,10 +352,34 @@ pub fn valve_open(p: &Params, d: &Derived, v: f64) -> bool {
     p.relief && (v >= d.dirs[REBOUND].v_open || v <= -d.dirs[COMPRESSION].v_open)
 }
 
-fn damping_force(d: &Derived, v: f64, valve: i32) -> f64 {
+/// The force whose power is dissipated, f_damp + f_fric, inside one piece of
+/// [`dissipated_energy`] (valve position `valve`, no sign change of `v`).
+fn damping_force(p: &Params, d: &Derived, v: f64, valve: i32) -> f64 {
     let dir = d.dir(v, valve);
     let (q, cap) = dir.branch(valve != 0);
-    q * dir.c_p12 * v * v.abs() + cap * sgn(v)
+    let f = q * dir.c_p12 * v * v.abs() + cap * sgn(v);
+    if d.plain {
+        f
+    } else {
+        let lin = if valve != 0 {
+            dir.lin_open
+        } else {
+            dir.lin_closed
+        };
+        f + lin * v + friction(p, v).0
+    }
+}
+
+/// Seal friction f_fric = F_friction·tanh(ż/v_friction) and its ż-derivative (D16).
+pub fn friction(p: &Params, v: f64) -> (f64, f64) {
+    if p.f_friction == 0.0 {
+        return (0.0, 0.0);
+    }
+    let t = (v / p.v_friction).tanh();
+    (
+        p.f_friction * t,
+        p.f_friction / p.v_friction * (1.0 - t * t),
+    )
 }
 
 /// The valve position at velocity `v`: +1 rebound relief open, −1 compression, 0 closed; that
@@ -324,6 +433,9 @@ pub fn force_in_dir(d: &Derived, compression: bool, v: f64, valve: i32) -> (f64,
 /// which changes only at events): the formula of that branch of eq. (11) with its sign, so that
 /// it is smooth in ż between events. With `valve = valve_at(v)` this is [`damping`].
 pub fn damping_in(p: &Params, d: &Derived, v: f64, valve: i32) -> DampOut {
+    if !d.plain {
+        return damping_in_extended(p, d, v, valve);
+    }
     let dir = d.dir(v, valve);
     let raw = dir.c_p12 * v * v.abs();
     let draw = 2.0 * dir.c_p12 * v.abs();
@@ -364,7 +476,79 @@ pub fn damping_in(p: &Params, d: &Derived, v: f64, valve: i32) -> DampOut {
         df_damp_dv,
         dbeta_dv,
         dloss_dv: f_damp + v * df_damp_dv,
+        f_fric: 0.0,
+        df_fric_dv: 0.0,
     }
+}
+
+/// [`damping_in`] with the terms of D16 (low-speed damping, blow-off slope, seal friction):
+///
+/// - closed: p12 = c·ż|ż| + b·ż (b = c_ls/α), p32 = λ·p12, f_damp = α·p12;
+/// - open, split form: p12 = s·((p12)_o + (c_hs/A_P)·(s·ż − v_open)), p32 = λ·(c·ż|ż| + b·ż),
+///   f_damp = A_P·p12 + A_R·p32;
+/// - open, eq. (11): p12 = s·((p12)_o + (c_hs/α)·(s·ż − v_open)), p32 = λ·p12, f_damp = α·p12;
+///
+/// s the valve's sign; f_fric = F_friction·tanh(ż/v_friction) is in the loss power.
+#[cold]
+#[inline(never)]
+fn damping_in_extended(p: &Params, d: &Derived, v: f64, valve: i32) -> DampOut {
+    let dir = d.dir(v, valve);
+    let raw = dir.c_p12 * v * v.abs() + dir.b_ls * v;
+    let draw = 2.0 * dir.c_p12 * v.abs() + dir.b_ls;
+    let open = valve != 0;
+    let sv = f64::from(valve.signum());
+    let (p12, dp12_dv) = if open {
+        (
+            sv * dir.p12_limit + dir.dp12_open * (v - sv * dir.v_open),
+            dir.dp12_open,
+        )
+    } else {
+        (raw, draw)
+    };
+    let (p32, dp32_dv) = if open && p.relief_split {
+        (dir.lambda * raw, dir.lambda * draw)
+    } else {
+        (dir.lambda * p12, dir.lambda * dp12_dv)
+    };
+    let (q, cap) = dir.branch(open);
+    let lin = if open { dir.lin_open } else { dir.lin_closed };
+    let quad = dir.c_p12 * v * v.abs();
+    let f_damp = q * quad + lin * v + cap * sv;
+    let df_damp_dv = 2.0 * q * dir.c_p12 * v.abs() + lin;
+    let k = d.two_sqrt_mk;
+    // β = f_d/(K·ż) = q·c·|ż|/K + lin/K + C·s/(K·ż); at ż = 0 (valve closed) its limit lin/K.
+    let (beta, dbeta_dv) = if v == 0.0 {
+        (if open { 0.0 } else { lin / k }, 0.0)
+    } else {
+        (
+            f_damp / (k * v),
+            q * dir.c_p12 * sgn(v) / k - (cap * sv / v) / v / k,
+        )
+    };
+    let (f_fric, df_fric_dv) = friction(p, v);
+    let f_loss = f_damp + f_fric;
+    DampOut {
+        p12,
+        p32,
+        f_damp,
+        beta,
+        valve,
+        loss_power: f_loss * v,
+        dp12_dv,
+        dp32_dv,
+        df_damp_dv,
+        dbeta_dv,
+        dloss_dv: f_loss + v * (df_damp_dv + df_fric_dv),
+        f_fric,
+        df_fric_dv,
+    }
+}
+
+/// f_damp, f_fric and the loss power (f_damp + f_fric)·ż in valve position `valve` with the
+/// terms of D16 (the general path; [`force_in`] is the paper's hot path).
+pub fn force_extended(p: &Params, d: &Derived, v: f64, valve: i32) -> (f64, f64, f64) {
+    let o = damping_in(p, d, v, valve);
+    (o.f_damp, o.f_fric, o.loss_power)
 }
 
 /// The gas volume V0 + A_R·z of eq. (5).
@@ -485,14 +669,31 @@ pub fn dissipated_energy(p: &Params, d: &Derived, v0: f64, v1: f64, v2: f64, h: 
         let v_mid = v0 + v1 * mid + 0.5 * v2 * mid * mid;
         // The piece does not cross 0, so its direction is that of its middle too.
         let valve = valve_at(p, d, v_mid);
-        for (x, wt) in X.iter().zip(W) {
-            let t = mid + half * x;
-            let v = v0 + v1 * t + 0.5 * v2 * t * t;
-            total += wt * half * damping_force(d, v, valve) * v;
+        if p.f_friction == 0.0 {
+            for (x, wt) in X.iter().zip(W) {
+                let t = mid + half * x;
+                let v = v0 + v1 * t + 0.5 * v2 * t * t;
+                total += wt * half * damping_force(p, d, v, valve) * v;
+            }
+        } else {
+            // The friction's tanh is not a polynomial: composite Gauss–Legendre on
+            // FRICTION_PIECES equal sub-pieces (D16).
+            let sub = (b - a) / FRICTION_PIECES as f64;
+            for i in 0..FRICTION_PIECES {
+                let (m, hh) = (a + sub * (i as f64 + 0.5), 0.5 * sub);
+                for (x, wt) in X.iter().zip(W) {
+                    let t = m + hh * x;
+                    let v = v0 + v1 * t + 0.5 * v2 * t * t;
+                    total += wt * hh * damping_force(p, d, v, valve) * v;
+                }
+            }
         }
     }
     total
 }
+
+/// The sub-pieces per piece of [`dissipated_energy`] with seal friction on.
+const FRICTION_PIECES: usize = 64;
 
 #[cfg(test)]
 mod tests {
@@ -1196,5 +1397,320 @@ mod tests {
                 assert!(rel(e, want) < 1e-9, "split {split}: {e} vs {want}");
             }
         }
+    }
+
+    // ---- low-speed damping, blow-off slope, seal friction (docs/model.md D16) ------------------
+
+    /// An asymmetric damper with the terms of D16 on (and asymmetric relief settings).
+    fn extended(split: bool) -> Params {
+        Params {
+            c_ls_rebound: 900.0,
+            c_ls_compression: 300.0,
+            c_hs_rebound: 450.0,
+            c_hs_compression: 120.0,
+            f_friction: 12.0,
+            v_friction: 0.02,
+            ..asymmetric(2, split)
+        }
+    }
+
+    /// The opening velocity of one direction by bisection on |p12_raw(v)| = (p12)_o, with
+    /// p12_raw = c·v² + (c_ls/α)·v (the definition; not the code's closed form).
+    fn bisect_open(c: f64, b: f64, limit: f64) -> f64 {
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        while c * hi * hi + b * hi < limit {
+            hi *= 2.0;
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if c * mid * mid + b * mid < limit {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// (f_damp, p12, p32, f_fric, valve) written out again from the formulas: eqs. (3),
+    /// (4) per direction, p12_raw = c·ż|ż| + (c_ls/α)·ż, p32 = λ·p12_raw; above the opening the
+    /// piston pressure sgn·min(|p12_raw|, (p12)_o + (c_hs/A_P)(|ż| − v_o)) (split form) or the
+    /// force α·sgn·min(|p12_raw|, (p12)_o + (c_hs/α)(|ż| − v_o)) (eq. 11).
+    fn reference_ext(p: &Params, v: f64) -> (f64, f64, f64, f64, i32) {
+        let rebound = v > 0.0;
+        let (s1, s2, lim, cls, chs) = if rebound {
+            (
+                p.a1_scale_rebound,
+                p.a2_scale_rebound,
+                p.p_relief_rebound,
+                p.c_ls_rebound,
+                p.c_hs_rebound,
+            )
+        } else {
+            (
+                p.a1_scale_compression,
+                p.a2_scale_compression,
+                p.p_relief_compression,
+                p.c_ls_compression,
+                p.c_hs_compression,
+            )
+        };
+        assert_eq!(p.relief_setting, 2);
+        let (a1, a2, n) = (p.a1 * s1, p.a2 * s2, f64::from(p.n));
+        let c = p.rho / (2.0 * n * n * p.cd1 * p.cd1) * (p.a_p / a1) * (p.a_p / a1);
+        let c_foot = p.rho / (2.0 * p.cd2 * p.cd2) * (p.a_r / a2) * (p.a_r / a2);
+        let lam = c_foot / c;
+        let alpha = p.a_p + lam * p.a_r;
+        let raw = c * v * v.abs() + cls / alpha * v;
+        let vo = bisect_open(c, cls / alpha, lim);
+        let s = v.signum();
+        let fric = p.f_friction * (v / p.v_friction).tanh();
+        if raw.abs() < lim {
+            return (alpha * raw, raw, lam * raw, fric, 0);
+        }
+        if p.relief_split {
+            let p12 = s * raw.abs().min(lim + chs / p.a_p * (v.abs() - vo));
+            (
+                p.a_p * p12 + p.a_r * lam * raw,
+                p12,
+                lam * raw,
+                fric,
+                s as i32,
+            )
+        } else {
+            let f = alpha * s * raw.abs().min(lim + chs / alpha * (v.abs() - vo));
+            (f, f / alpha, lam * f / alpha, fric, s as i32)
+        }
+    }
+
+    #[test]
+    fn extended_terms_match_the_formulas_written_out() {
+        for split in [false, true] {
+            let p = extended(split);
+            let d = Derived::new(&p);
+            assert!(!d.plain);
+            let mut opened = [false; 2];
+            for v in ASYM_V.iter().chain(&[-0.002, 0.0005, 2.0, -2.0]) {
+                let v = *v;
+                let (f, p12, p32, fric, valve) = reference_ext(&p, v);
+                let o = damping(&p, &d, v);
+                let what = format!("split {split}, v = {v}");
+                assert_eq!(o.valve, valve, "{what}");
+                assert!(rel(o.f_damp, f) < 1e-9, "{what}: {} vs {f}", o.f_damp);
+                assert!(rel(o.p12, p12) < 1e-9, "{what}: {} vs {p12}", o.p12);
+                assert!(rel(o.p32, p32) < 1e-9, "{what}: {} vs {p32}", o.p32);
+                assert!(rel(o.f_fric, fric) < 1e-12, "{what}");
+                assert!(rel(o.loss_power, (f + fric) * v) < 1e-9, "{what}");
+                let (fe, ff, le) = force_extended(&p, &d, v, o.valve);
+                assert_eq!((fe, ff, le), (o.f_damp, o.f_fric, o.loss_power));
+                if valve != 0 {
+                    opened[usize::from(valve < 0)] = true;
+                }
+            }
+            assert_eq!(opened, [true, true]);
+        }
+    }
+
+    #[test]
+    fn opening_velocity_is_the_root_of_the_quadratic() {
+        for split in [false, true] {
+            let p = extended(split);
+            let d = Derived::new(&p);
+            for (dir, cls, lim) in [
+                (&d.dirs[REBOUND], 900.0, 30000.0),
+                (&d.dirs[COMPRESSION], 300.0, 8000.0),
+            ] {
+                let want = bisect_open(dir.c_p12, cls / dir.alpha, lim);
+                assert!(rel(dir.v_open, want) < 1e-12, "{} vs {want}", dir.v_open);
+                // below the plain opening velocity: the laminar term opens the valve earlier
+                assert!(dir.v_open < (lim / dir.c_p12).sqrt());
+            }
+            // the valve opens exactly there, and the force is continuous across it
+            let vr = d.dirs[REBOUND].v_open;
+            assert_eq!(valve_at(&p, &d, vr * (1.0 - 1e-12)), 0);
+            assert_eq!(valve_at(&p, &d, vr), 1);
+            let (a, b) = (damping_in(&p, &d, vr, 0), damping_in(&p, &d, vr, 1));
+            assert!(rel(a.f_damp, b.f_damp) < 1e-12, "{} {}", a.f_damp, b.f_damp);
+            assert!(rel(a.p12, b.p12) < 1e-12);
+        }
+    }
+
+    #[test]
+    fn slope_at_rest_is_c_ls_and_above_the_opening_c_hs() {
+        for split in [false, true] {
+            let p = Params {
+                f_friction: 0.0,
+                ..extended(split)
+            };
+            let d = Derived::new(&p);
+            let h = 1e-9;
+            // ∂f_damp/∂ż at ż → 0±: the one-sided difference quotients and the analytic value
+            let up = damping(&p, &d, h).f_damp / h;
+            let down = damping(&p, &d, -h).f_damp / -h;
+            assert!(rel(up, 900.0) < 1e-6, "{up}");
+            assert!(rel(down, 300.0) < 1e-6, "{down}");
+            assert_eq!(damping(&p, &d, 0.0).df_damp_dv, 900.0);
+            // β at rest is its limit c_ls/(2√(mk))
+            let k = 2.0 * (p.m * p.k).sqrt();
+            assert!(rel(damping(&p, &d, 0.0).beta, 900.0 / k) < 1e-15);
+            // above the opening: the piston part rises with c_hs (split: f_damp − A_R·p32; eq. 11:
+            // all of f_damp)
+            for (v, chs) in [(0.3, 450.0), (-0.3, 120.0)] {
+                let (a, b) = (damping(&p, &d, v - 1e-4), damping(&p, &d, v + 1e-4));
+                assert!(a.valve != 0 && a.valve == b.valve);
+                let piece = |o: &DampOut| {
+                    if split {
+                        o.f_damp - p.a_r * o.p32
+                    } else {
+                        o.f_damp
+                    }
+                };
+                let slope = (piece(&b) - piece(&a)) / 2e-4;
+                assert!(rel(slope, chs) < 1e-9, "split {split}, v = {v}: {slope}");
+            }
+        }
+    }
+
+    #[test]
+    fn c_hs_max_is_the_closed_branch_slope_at_the_opening() {
+        for split in [false, true] {
+            let p = extended(split);
+            let d = Derived::new(&p);
+            for (i, s) in [(REBOUND, 1.0), (COMPRESSION, -1.0)] {
+                let dir = &d.dirs[i];
+                let vo = dir.v_open;
+                // the slope of the piston force (A_P·p12 split, α·p12 eq. 11) just below v_open,
+                // by a central difference on the closed branch
+                let h = 1e-7 * vo;
+                let area = if split { p.a_p } else { dir.alpha };
+                let at = |v: f64| area * damping_in(&p, &d, s * v, 0).p12 * s;
+                let num = (at(vo + h) - at(vo - h)) / (2.0 * h);
+                assert!(
+                    rel(dir.c_hs_max(&p), num) < 1e-6,
+                    "{} vs {num}",
+                    dir.c_hs_max(&p)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn friction_is_a_tanh_and_in_the_loss_power() {
+        let p = Params {
+            f_friction: 40.0,
+            v_friction: 0.005,
+            ..Params::default()
+        };
+        let d = Derived::new(&p);
+        assert!(!d.plain);
+        let base = Derived::new(&Params::default());
+        for v in [-0.5, -0.004, 0.0, 0.001, 0.02, 1.0] {
+            let o = damping(&p, &d, v);
+            let plain = damping(&Params::default(), &base, v);
+            assert!(rel(o.f_fric, 40.0 * (v / 0.005f64).tanh()) < 1e-14 || v == 0.0);
+            assert_eq!(o.f_damp, plain.f_damp, "friction leaves f_damp as it was");
+            assert!(rel(o.loss_power, (plain.f_damp + o.f_fric) * v) < 1e-14 || v == 0.0);
+            let sech2 = 1.0 / (v / 0.005f64).cosh().powi(2);
+            // 1 − tanh² to rounding of the slope at rest F/v_f (not relative: far in the
+            // saturation it is 0 where sech² is 1e-87)
+            assert!((o.df_fric_dv - 40.0 / 0.005 * sech2).abs() < 1e-12 * 8000.0);
+        }
+        // f_fric(0) = 0, slope F/v_f there
+        assert_eq!(damping(&p, &d, 0.0).f_fric, 0.0);
+        assert_eq!(damping(&p, &d, 0.0).df_fric_dv, 8000.0);
+    }
+
+    #[test]
+    fn extended_derivatives_match_central_differences() {
+        for split in [false, true] {
+            let p = extended(split);
+            let d = Derived::new(&p);
+            for v in ASYM_V {
+                let h = 1e-7 * v.abs();
+                let (a, b, o) = (
+                    damping(&p, &d, v - h),
+                    damping(&p, &d, v + h),
+                    damping(&p, &d, v),
+                );
+                assert_eq!((a.valve, b.valve), (o.valve, o.valve), "v = {v}");
+                for (an, num, scale) in [
+                    (o.df_damp_dv, (b.f_damp - a.f_damp) / (2.0 * h), 1.0),
+                    (o.dp12_dv, (b.p12 - a.p12) / (2.0 * h), 1.0),
+                    (o.dp32_dv, (b.p32 - a.p32) / (2.0 * h), 1.0),
+                    (o.df_fric_dv, (b.f_fric - a.f_fric) / (2.0 * h), 1.0),
+                    (o.dbeta_dv, (b.beta - a.beta) / (2.0 * h), 1e-3),
+                    (o.dloss_dv, (b.loss_power - a.loss_power) / (2.0 * h), 1.0),
+                ] {
+                    assert!(
+                        (an - num).abs() <= 1e-5 * num.abs().max(scale),
+                        "split {split}, v = {v}: {an} vs {num}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn extended_energy_matches_quadrature() {
+        for split in [false, true] {
+            let p = extended(split);
+            let d = Derived::new(&p);
+            for (v0, v1, v2, h) in [(-0.1, 2.0, 0.0, 0.1), (0.3, -2.0, -10.0, 0.3)] {
+                let e = dissipated_energy(&p, &d, v0, v1, v2, h);
+                let n = 400_000;
+                let dt = h / n as f64;
+                let f = |i: usize| {
+                    let t = dt * i as f64;
+                    let v = v0 + v1 * t + 0.5 * v2 * t * t;
+                    let (fd, _, _, fr, _) = reference_ext(&p, v);
+                    (fd + fr) * v
+                };
+                let mut sum = f(0) + f(n);
+                for i in 1..n {
+                    sum += if i % 2 == 1 { 4.0 } else { 2.0 } * f(i);
+                }
+                let want = sum * dt / 3.0;
+                assert!(rel(e, want) < 1e-8, "split {split}: {e} vs {want}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_defaults_are_plain_and_each_term_switches_the_path() {
+        assert!(Derived::new(&Params::default()).plain);
+        for q in [
+            Params {
+                c_ls_rebound: 1.0,
+                ..Params::default()
+            },
+            Params {
+                c_ls_compression: 1.0,
+                ..Params::default()
+            },
+            Params {
+                c_hs_rebound: 1.0,
+                ..Params::default()
+            },
+            Params {
+                c_hs_compression: 1.0,
+                ..Params::default()
+            },
+            Params {
+                f_friction: 1.0,
+                ..Params::default()
+            },
+        ] {
+            assert!(!Derived::new(&q).plain);
+        }
+        // v_friction alone changes nothing
+        let vf = Params {
+            v_friction: 0.5,
+            ..Params::default()
+        };
+        assert!(Derived::new(&vf).plain);
+        assert_eq!(
+            Derived::new(&vf).dirs,
+            Derived::new(&Params::default()).dirs
+        );
     }
 }

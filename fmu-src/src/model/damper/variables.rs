@@ -24,6 +24,7 @@ pub enum Vr {
     LossPower = 18,
     Energy = 19,
     FRod = 20,
+    FFric = 21,
     Rho = 100,
     Cd1 = 101,
     Cd2 = 102,
@@ -50,6 +51,12 @@ pub enum Vr {
     A1ScaleCompression = 126,
     A2ScaleRebound = 127,
     A2ScaleCompression = 128,
+    ClsRebound = 130,
+    ClsCompression = 131,
+    ChsRebound = 132,
+    ChsCompression = 133,
+    FFriction = 134,
+    VFriction = 135,
     Lambda = 200,
     Alpha = 201,
     P12Limit = 202,
@@ -156,7 +163,7 @@ const V: u32 = VRel as u32;
 pub const VARIABLES: &[Variable] = &[
     input(SRel, "s_rel", "m", "Relative displacement z = x - x1 (sprung minus unsprung); extension > 0"),
     input(VRel, "v_rel", "m/s", "Relative velocity dz/dt; extension > 0"),
-    output(F, "f", "N", &[S, V], "Total damper force f_D = f_gas + f_damp, eq. (6), measured from static equilibrium (the static gas preload p0*A_R is not included, docs/model.md D11); acts as -f on the sprung mass, +f on the unsprung mass"),
+    output(F, "f", "N", &[S, V], "Total damper force f_D = f_gas + f_damp, eq. (6) (+ f_fric with seal friction, D16), measured from static equilibrium (the static gas preload p0*A_R is not included, docs/model.md D11); acts as -f on the sprung mass, +f on the unsprung mass"),
     output(FGas, "f_gas", "N", &[S], "Gas-spring force f_a = -p30*A_R, eqs. (5), (7); 0 at s_rel = 0"),
     output(FDamp, "f_damp", "N", &[V], "Damping force f_d = alpha*p12, eq. (8), limited by the relief valves, eq. (11)"),
     output(P12, "p12", "Pa", &[V], "Pressure differential across the piston after relief limiting, eqs. (3), (11)"),
@@ -178,7 +185,7 @@ pub const VARIABLES: &[Variable] = &[
     },
     Variable {
         derivative_of: Some(Energy as u32),
-        ..output(LossPower, "lossPower", "W", &[V], "Dissipated power f_damp*v_rel; the time derivative of energy")
+        ..output(LossPower, "lossPower", "W", &[V], "Dissipated power (f_damp + f_fric)*v_rel; the time derivative of energy")
     },
     Variable {
         start: Some(Start::Real(0.0)),
@@ -187,6 +194,7 @@ pub const VARIABLES: &[Variable] = &[
         ..output(Energy, "energy", "J", &[Energy as u32], "Dissipated energy, the integral of lossPower over time (a continuous state in Model Exchange)")
     },
     output(FRod, "f_rod", "N", &[S, V], "Absolute rod force f - f_preload, the static gas preload included (in the sign convention of f: acts as -f_rod on the sprung mass)"),
+    output(FFric, "f_fric", "N", &[V], "Seal friction F_friction*tanh(v_rel/v_friction), part of f and of lossPower (docs/model.md D16); 0 with F_friction = 0 (the default)"),
     param(Rho, "rho", "kg/m3", D.rho, Range::Positive, "Density of the hydraulic fluid (> 0; the declared min 0 is excluded)"),
     param(Cd1, "Cd1", "1", D.cd1, Range::UnitInterval, "Discharge coefficient of the piston orifices, in (0, 1] (the declared min 0 is excluded)"),
     param(Cd2, "Cd2", "1", D.cd2, Range::UnitInterval, "Discharge coefficient of the cylinder (foot) orifice, in (0, 1] (the declared min 0 is excluded)"),
@@ -279,6 +287,12 @@ pub const VARIABLES: &[Variable] = &[
     param(A1ScaleCompression, "a1_scale_compression", "1", D.a1_scale_compression, Range::Positive, "Flow-area scale of the piston orifices in compression (v_rel < 0): area a1*a1_scale_compression (> 0; the declared min 0 is excluded)"),
     param(A2ScaleRebound, "a2_scale_rebound", "1", D.a2_scale_rebound, Range::Positive, "Flow-area scale of the foot orifice in rebound (v_rel > 0): area a2*a2_scale_rebound (> 0; the declared min 0 is excluded)"),
     param(A2ScaleCompression, "a2_scale_compression", "1", D.a2_scale_compression, Range::Positive, "Flow-area scale of the foot orifice in compression (v_rel < 0): area a2*a2_scale_compression (> 0; the declared min 0 is excluded)"),
+    param(ClsRebound, "c_ls_rebound", "N.s/m", D.c_ls_rebound, Range::AtLeast(0.0), "Low-speed (laminar) damping in rebound (v_rel > 0): p12 before relief is c*v_rel*|v_rel| + (c_ls_rebound/alpha)*v_rel, so the slope of f_damp at v_rel -> 0+ is c_ls_rebound; moves the valve opening to the root of the quadratic (docs/model.md D16) (>= 0; 0 = off, the default)"),
+    param(ClsCompression, "c_ls_compression", "N.s/m", D.c_ls_compression, Range::AtLeast(0.0), "Low-speed (laminar) damping in compression (v_rel < 0), as c_ls_rebound (>= 0; 0 = off, the default)"),
+    param(ChsRebound, "c_hs_rebound", "N.s/m", D.c_hs_rebound, Range::AtLeast(0.0), "Blow-off slope in rebound: above the valve opening the relieved force rises with slope c_hs_rebound instead of staying flat (p12 = p12_limit + (c_hs/A_P)*(|v_rel| - v_open) with reliefSplit = true, (c_hs/alpha) with false; docs/model.md D16) (>= 0, at most the closed-valve slope at the opening; 0 = off, the default)"),
+    param(ChsCompression, "c_hs_compression", "N.s/m", D.c_hs_compression, Range::AtLeast(0.0), "Blow-off slope in compression, as c_hs_rebound (>= 0, at most the closed-valve slope at the opening; 0 = off, the default)"),
+    param(FFriction, "F_friction", "N", D.f_friction, Range::AtLeast(0.0), "Seal friction force: f_fric = F_friction*tanh(v_rel/v_friction), part of f and of lossPower (docs/model.md D16) (>= 0; 0 = off, the default)"),
+    param(VFriction, "v_friction", "m/s", D.v_friction, Range::Positive, "Velocity scale of the seal friction's tanh (> 0; the declared min 0 is excluded)"),
     calculated(Lambda, "lambda", "1", "Ratio p32/p12 = (Cd1/Cd2)^2*(n*a1/a2)^2*(A_R/A_P)^2, eq. (10), in rebound (a1, a2 times their rebound scales)"),
     calculated(Alpha, "alpha", "m2", "Effective area A_P + lambda*A_R, eq. (9), in rebound"),
     Variable {
@@ -331,6 +345,12 @@ pub const UNITS: &[Unit] = &[
         kg: 1,
         m: 1,
         s: -2,
+    },
+    Unit {
+        name: "N.s/m",
+        kg: 1,
+        m: 0,
+        s: -1,
     },
     Unit {
         name: "N/m",

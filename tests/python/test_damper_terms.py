@@ -1,0 +1,310 @@
+"""Low-speed damping, blow-off slope and seal friction (docs/model.md D16), through the FMI.
+
+The reference is the issue's formulas written out again with numpy, independently of the FMU and
+of the Rust sources: eqs. (3), (4) per direction (orifice areas a1·a1_scale_d, a2·a2_scale_d), the
+raw piston pressure p12_raw = c_d·ż|ż| + (c_ls,d/α_d)·ż, p32 = λ_d·p12_raw, the opening velocity
+where |p12_raw| = (p12)_o,d (numpy.roots of the quadratic), above it the piston pressure
+sgn·min(|p12_raw|, (p12)_o + (c_hs/A_P)(|ż| − v_o)) (split form) or the force
+α·sgn·min(|p12_raw|, (p12)_o + (c_hs/α)(|ż| − v_o)) (eq. 11 as printed), and the seal friction
+F·tanh(ż/v_f), part of f and of lossPower.
+
+1. Co-Simulation outputs (FMI 2.0 and 3.0, both relief forms) against the reference.
+2. The slopes: ∂f_damp/∂ż at ż → 0± is c_ls,d, above v_o,d the relieved force rises with c_hs,d.
+3. Model Exchange: the valve events at the roots of the quadratic (FMI 2.0 and 3.0).
+4. Directional derivatives against central differences.
+5. FMU state round trip with the new parameters.
+6. Validation: out-of-range values and a blow-off slope above the closed-valve slope are refused
+   with a message naming the function, the variable, the value and the allowed range.
+7. Off by default: the start values, f_fric = 0.
+"""
+import math
+
+import fmpy
+import numpy as np
+import pytest
+
+import fmu_ctypes as fc
+from test_relief_settings import Cs, held_table, unzipped  # noqa: F401 (fixture)
+
+PAPER = dict(rho=797.18, Cd1=0.7, Cd2=0.7, A_P=2.513e-3, A_R=3.1416e-4, a1=3.1416e-6,
+             a2=3.1416e-6, gamma=1.4, V0=1.9e-4, p0=13.7e5, n=2, relief=True, nu=1.0,
+             k=16000.0, m=240.0, X_i=1.86e-3, reliefSplit=True, reliefSetting=2,
+             p_relief_rebound=3.0e4, p_relief_compression=8.0e3, F_relief_rebound=29.76,
+             F_relief_compression=29.76, a1_scale_rebound=0.8, a1_scale_compression=1.7,
+             a2_scale_rebound=2.5, a2_scale_compression=0.9)
+TERMS = dict(c_ls_rebound=900.0, c_ls_compression=300.0, c_hs_rebound=450.0,
+             c_hs_compression=120.0, F_friction=12.0, v_friction=0.02)
+VR = dict(s_rel=1, v_rel=2, f=10, f_gas=11, f_damp=12, p12=13, p32=14, p30=15, beta=16,
+          valve=17, lossPower=18, energy=19, f_rod=20, f_fric=21, c_ls_rebound=130,
+          c_ls_compression=131, c_hs_rebound=132, c_hs_compression=133, F_friction=134,
+          v_friction=135)
+REALS = ["f", "f_gas", "f_damp", "p12", "p32", "p30", "beta", "lossPower", "f_rod", "f_fric"]
+
+
+def params(split, **kw):
+    return {**PAPER, **TERMS, "reliefSplit": split, **kw}
+
+
+def direction(p, d):
+    a1, a2 = p["a1"] * p[f"a1_scale_{d}"], p["a2"] * p[f"a2_scale_{d}"]
+    c = p["rho"] / (2 * p["n"] ** 2 * p["Cd1"] ** 2) * (p["A_P"] / a1) ** 2       # eq. (3)
+    c_foot = p["rho"] / (2 * p["Cd2"] ** 2) * (p["A_R"] / a2) ** 2                 # eq. (4)
+    lam = c_foot / c
+    alpha = p["A_P"] + lam * p["A_R"]
+    limit = p[f"p_relief_{d}"]
+    b = p[f"c_ls_{d}"] / alpha
+    roots = np.roots([c, b, -limit])                     # c·v² + b·v − (p12)_o = 0
+    v_open = float(max(r.real for r in roots))
+    return dict(c=c, lam=lam, alpha=alpha, limit=limit, b=b, v_open=v_open,
+                c_hs=p[f"c_hs_{d}"], c_ls=p[f"c_ls_{d}"])
+
+
+def reference(p, s, v):
+    s, v = np.asarray(s, float), np.asarray(v, float)
+    r, k = direction(p, "rebound"), direction(p, "compression")
+    pick = {name: np.where(v > 0, r[name], k[name]) for name in r}
+    raw = pick["c"] * v * np.abs(v) + pick["b"] * v
+    sg = np.sign(v)
+    is_open = np.abs(raw) >= pick["limit"]
+    if p["reliefSplit"]:
+        capped = sg * np.minimum(np.abs(raw), pick["limit"] + pick["c_hs"] / p["A_P"] * (np.abs(v) - pick["v_open"]))
+        p12 = np.where(is_open, capped, raw)
+        p32 = pick["lam"] * raw
+        f_damp = p["A_P"] * p12 + p["A_R"] * p32
+    else:
+        f_cap = pick["alpha"] * sg * np.minimum(
+            np.abs(raw), pick["limit"] + pick["c_hs"] / pick["alpha"] * (np.abs(v) - pick["v_open"]))
+        f_damp = np.where(is_open, f_cap, pick["alpha"] * raw)
+        p12 = f_damp / pick["alpha"]
+        p32 = pick["lam"] * p12
+    f_fric = p["F_friction"] * np.tanh(v / p["v_friction"])
+    vol = p["V0"] + p["A_R"] * s
+    p30 = -(vol ** p["gamma"] - p["V0"] ** p["gamma"]) / vol ** p["gamma"] * p["p0"]
+    f_gas = -p30 * p["A_R"]
+    two = 2 * math.sqrt(p["m"] * p["k"])
+    beta = np.where(v != 0, f_damp / (two * np.where(v != 0, v, 1.0)), 0.0)
+    f = f_gas + f_damp + f_fric
+    return dict(f=f, f_gas=f_gas, f_damp=f_damp, p12=p12, p32=p32, p30=p30, beta=beta,
+                lossPower=(f_damp + f_fric) * v, f_rod=f - p["p0"] * p["A_R"], f_fric=f_fric,
+                valve=np.where(is_open, sg, 0).astype(int))
+
+
+def velocities(p):
+    vs = [0.0005, 0.002, 0.006, 0.01, 0.02, 0.05, 0.1, 0.3, 0.7, 1.0, 1.5]
+    th = [direction(p, "rebound")["v_open"], direction(p, "compression")["v_open"]]
+    return [x for x in vs + [-x for x in vs] if all(abs(abs(x) - t) > 1e-3 * t for t in th)]
+
+
+def get(cs, *names):
+    return cs.fmu.getReal([VR[n] for n in names])
+
+
+@pytest.fixture(scope="module")
+def fmu3(hd_fmu_path):
+    return hd_fmu_path.with_name(hd_fmu_path.stem + "-fmi3.fmu")
+
+
+def test_the_reference_opens_where_the_quadratic_says_and_is_continuous():
+    for split in (False, True):
+        p = params(split)
+        for d, sg in (("rebound", 1), ("compression", -1)):
+            x = direction(p, d)
+            vo = x["v_open"]
+            # the root: c·vo² + b·vo = (p12)_o, and below the plain √((p12)_o/c)
+            assert x["c"] * vo * vo + x["b"] * vo == pytest.approx(x["limit"], rel=1e-12)
+            assert vo < math.sqrt(x["limit"] / x["c"])
+            lo, hi = reference(p, 0.0, [sg * vo * (1 - 1e-9), sg * vo * (1 + 1e-9)])["f_damp"]
+            assert lo == pytest.approx(hi, rel=1e-7)
+
+
+# ---- 1. Co-Simulation outputs ------------------------------------------------------------
+
+@pytest.mark.parametrize("fmi", ["2.0", "3.0"])
+@pytest.mark.parametrize("split", [False, True], ids=["eq11", "split"])
+def test_cs_outputs_match_the_formulas(hd_fmu_path, fmu3, fmi, split):
+    p = params(split)
+    vs = velocities(p)
+    points = [(0.01 * (-1) ** i * (i % 3), v) for i, v in enumerate(vs)]
+    h = 1.0 / 64
+    res = fmpy.simulate_fmu(str(hd_fmu_path if fmi == "2.0" else fmu3), start_time=0.0,
+                            stop_time=len(points) * h, step_size=h, output_interval=h,
+                            input=held_table(points, h), start_values=p,
+                            output=["s_rel", "v_rel", "valve", "energy", *REALS])
+    s, v = np.array([x for x, _ in points]), np.array(vs)
+    assert np.array_equal(res["v_rel"][1:], v)
+    want = reference(p, s, v)
+    assert set(want["valve"]) == {-1, 0, 1}
+    np.testing.assert_array_equal(res["valve"][1:], want["valve"])
+    for name in REALS:
+        np.testing.assert_allclose(res[name][1:], want[name], rtol=1e-11,
+                                   atol=1e-12 * np.max(np.abs(want[name])), err_msg=name)
+    # held inputs: energy is the sum of lossPower·h (friction included)
+    np.testing.assert_allclose(res["energy"][1:], np.cumsum(want["lossPower"]) * h, rtol=1e-12)
+    assert np.all(np.abs(res["f_fric"][1:]) > 0)
+
+
+# ---- 2. the slopes at rest and above the opening -----------------------------------------
+
+@pytest.mark.parametrize("split", [False, True], ids=["eq11", "split"])
+def test_slope_at_rest_is_c_ls_and_above_the_opening_c_hs(hd_model_description, unzipped, split):
+    p = params(split, F_friction=0.0)
+    a = Cs(hd_model_description, unzipped, p)
+    f = a.fmu
+    for v, want in [(1e-10, 900.0), (-1e-10, 300.0)]:
+        f.setReal([1, 2], [0.0, v])
+        fd, = get(a, "f_damp")
+        assert fd / v == pytest.approx(want, rel=1e-6), (v, fd / v)
+        dd, = f.getDirectionalDerivative([VR["f_damp"]], [2], [1.0])
+        assert dd == pytest.approx(want, rel=1e-6)
+    f.setReal([2], [0.0])
+    assert f.getDirectionalDerivative([VR["f_damp"]], [2], [1.0])[0] == 900.0
+    # above each opening: the relieved force (split: A_P·p12 = f_damp − A_R·p32) rises with c_hs
+    for v, chs in [(0.4, 450.0), (-0.4, 120.0)]:
+        vals = []
+        for x in (v - 1e-3, v + 1e-3):
+            f.setReal([2], [x])
+            fd, p32 = get(a, "f_damp", "p32")
+            vals.append(fd - p["A_R"] * p32 if split else fd)
+        assert (vals[1] - vals[0]) / 2e-3 == pytest.approx(chs, rel=1e-8)
+    a.free()
+
+
+# ---- 3. Model Exchange events at the roots of the quadratic ------------------------------
+
+@pytest.mark.parametrize("fmi", ["2.0", "3.0"])
+@pytest.mark.parametrize("split", [False, True], ids=["eq11", "split"])
+def test_me_valve_events_at_the_roots_of_the_quadratic(hd_fmu_path, fmu3, fmi, split):
+    p = params(split)
+    vr, vc = direction(p, "rebound")["v_open"], direction(p, "compression")["v_open"]
+    V = 2.5 * max(vr, vc)
+    table = np.array([(0.0, 0.0, -V), (1.0, 0.02, V)],
+                     dtype=[("time", float), ("s_rel", float), ("v_rel", float)])
+    res = fmpy.simulate_fmu(str(hd_fmu_path if fmi == "2.0" else fmu3), fmi_type="ModelExchange",
+                            stop_time=1.0, output_interval=1e-2, solver="CVode",
+                            relative_tolerance=1e-8, input=table, start_values=p,
+                            output=["s_rel", "v_rel", "valve", "f_damp", "f_fric", "f"])
+    tt, val = res["time"], res["valve"]
+    k = np.flatnonzero(np.diff(val) != 0)
+    events = [(tt[i + 1], int(val[i]), int(val[i + 1])) for i in k]
+    want = [((V - vc) / (2 * V), -1, 0), ((V + vr) / (2 * V), 0, 1)]
+    assert [e[1:] for e in events] == [w[1:] for w in want], events
+    for (tg, *_), (tw, *_) in zip(events, want):
+        assert abs(tg - tw) < 1e-12, (tg, tw)
+    at_event = np.zeros(len(tt), bool)
+    for te, *_ in want:
+        at_event |= np.abs(tt - te) < 1e-9
+    ref = reference(p, res["s_rel"], res["v_rel"])
+    ok = ~at_event
+    for name in ("f_damp", "f_fric", "f"):
+        np.testing.assert_allclose(res[name][ok], ref[name][ok], rtol=1e-10,
+                                   atol=1e-12 * np.max(np.abs(ref[name])), err_msg=name)
+
+
+# ---- 4. directional derivatives -----------------------------------------------------------
+
+@pytest.mark.parametrize("split", [False, True], ids=["eq11", "split"])
+def test_directional_derivatives_match_central_differences(hd_model_description, unzipped, split):
+    p = params(split)
+    a = Cs(hd_model_description, unzipped, p)
+    f = a.fmu
+    outs = ["f", "f_damp", "f_fric", "p12", "p32", "beta", "lossPower", "f_rod", "f_gas", "p30"]
+    vrs = [VR[n] for n in outs]
+    for s, v in [(0.01, x) for x in velocities(p)]:
+        f.setReal([1, 2], [s, v])
+        d_v = f.getDirectionalDerivative(vrs, [2], [1.0])
+        d_s = f.getDirectionalDerivative(vrs, [1], [1.0])
+        for known, dd, x0, h in [(2, d_v, v, 1e-7 * abs(v)), (1, d_s, s, 1e-6)]:
+            f.setReal([known], [x0 + h])
+            up = f.getReal(vrs)
+            f.setReal([known], [x0 - h])
+            dn = f.getReal(vrs)
+            f.setReal([known], [x0])
+            for name, an, a_, b_ in zip(outs, dd, up, dn):
+                num = (a_ - b_) / (2 * h)
+                scale = max(abs(num), 1e-3 if name == "beta" else 1.0)
+                assert abs(an - num) <= 1e-5 * scale, (split, s, v, known, name, an, num)
+    a.free()
+
+
+# ---- 5. FMU state ---------------------------------------------------------------------------
+
+def test_the_new_parameters_are_part_of_the_fmu_state(hd_model_description, unzipped):
+    md = hd_model_description
+    p = params(True)
+    a = Cs(md, unzipped, p)
+    f = a.fmu
+    f.setReal([1, 2], [0.0, 0.2])
+    f.doStep(0.0, 0.01)
+    names = list(TERMS) + ["f", "f_damp", "f_fric", "lossPower", "energy"]
+    before = get(a, *names)
+    blob = f.serializeFMUstate(f.getFMUstate())
+    # a fresh instance with the defaults (every term off) takes all of them from the blob
+    b = Cs(md, unzipped)
+    assert get(b, "f_fric", *TERMS) == [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.01]
+    b.fmu.setFMUstate(b.fmu.deSerializeFMUstate(blob))
+    assert [x.hex() for x in get(b, *names)] == [x.hex() for x in before]
+    want = reference(p, 0.0, 0.2)
+    assert before[names.index("f")] == pytest.approx(float(want["f"]), rel=1e-12)
+    assert before[names.index("f_fric")] == pytest.approx(float(want["f_fric"]), rel=1e-14)
+    a.free()
+    b.free()
+
+
+# ---- 6. validation --------------------------------------------------------------------------
+
+@pytest.mark.parametrize("name", ["c_ls_rebound", "c_ls_compression", "c_hs_rebound",
+                                  "c_hs_compression", "F_friction"])
+@pytest.mark.parametrize("value", [-1.0, math.nan, math.inf])
+def test_negative_or_non_finite_terms_are_refused(new_slave, name, value):
+    sl = new_slave().goto("InitializationMode")
+    assert sl.set_real([VR[name]], [value]) == fc.ERROR
+    msg = sl.messages(status=fc.ERROR)[-1]
+    assert "fmi2SetReal" in msg and name in msg and "[0, inf)" in msg, msg
+
+
+@pytest.mark.parametrize("value", [0.0, -0.01, math.inf])
+def test_v_friction_must_be_positive(new_slave, value):
+    sl = new_slave().goto("InitializationMode")
+    assert sl.set_real([VR["v_friction"]], [value]) == fc.ERROR
+    msg = sl.messages(status=fc.ERROR)[-1]
+    assert "fmi2SetReal" in msg and "v_friction" in msg and "(0, inf)" in msg, msg
+
+
+@pytest.mark.parametrize("split", [False, True], ids=["eq11", "split"])
+def test_a_blow_off_slope_above_the_closed_valve_slope_is_refused(new_slave, split):
+    """The bound, written out: (A_P or α)·(2c·v_o + c_ls/α) in rebound with the paper's damper
+    and c_ls_rebound = 50 N·s/m."""
+    p = dict(PAPER, a1_scale_rebound=1.0, a2_scale_rebound=1.0, reliefSetting=1,
+             c_ls_rebound=50.0, c_ls_compression=0.0, c_hs_rebound=0.0, c_hs_compression=0.0,
+             F_friction=0.0, v_friction=0.01, reliefSplit=split)
+    x = direction(p, "rebound")
+    x["limit"] = p["nu"] * p["k"] * p["X_i"] / x["alpha"]
+    vo = float(max(r.real for r in np.roots([x["c"], x["b"], -x["limit"]])))
+    bound = (p["A_P"] if split else x["alpha"]) * (2 * x["c"] * vo + x["b"])
+    for chs, ok in [(0.999 * bound, True), (1.001 * bound, False)]:
+        sl = new_slave().goto("InitializationMode")
+        assert sl.set_boolean([116], [split]) == fc.OK
+        assert sl.set_real([VR["c_ls_rebound"], VR["c_hs_rebound"]], [50.0, chs]) == fc.OK
+        st = sl.exit_init()
+        if ok:
+            assert st == fc.OK, sl.messages()
+            continue
+        assert st == fc.ERROR
+        msg = sl.messages(status=fc.ERROR)[-1]
+        assert "fmi2ExitInitializationMode" in msg and f"c_hs_rebound = {chs!r}" in msg, msg
+        got = float(msg.split("allowed c_hs_rebound in [0, ")[1].split("]")[0])
+        assert got == pytest.approx(bound, rel=1e-9), msg
+
+
+# ---- 7. off by default ----------------------------------------------------------------------
+
+def test_the_terms_are_off_by_default(hd_model_description):
+    md = {v.name: v for v in hd_model_description.modelVariables}
+    for name, start, unit in [("c_ls_rebound", 0.0, "N.s/m"), ("c_ls_compression", 0.0, "N.s/m"),
+                              ("c_hs_rebound", 0.0, "N.s/m"), ("c_hs_compression", 0.0, "N.s/m"),
+                              ("F_friction", 0.0, "N"), ("v_friction", 0.01, "m/s")]:
+        v = md[name]
+        assert (v.causality, v.variability, v.type, float(v.start), v.unit) == \
+            ("parameter", "fixed", "Real", start, unit), name
+    v = md["f_fric"]
+    assert (v.causality, v.valueReference, v.unit) == ("output", 21, "N")
