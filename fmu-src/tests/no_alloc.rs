@@ -130,7 +130,7 @@ fn the_step_path_does_not_allocate() {
         // Velocities from -0.05 to 0.05 m/s: both valve regimes, valve changes every few steps.
         let x = f64::from(i % 200) / 100.0 - 1.0;
         let u = [0.02 * x, 0.05 * x];
-        let (mut f, mut dx, mut z) = ([0.0], [0.0], [0.0; 2]);
+        let (mut f, mut dx, mut z) = ([0.0], [0.0], [0.0; 4]);
         // SAFETY: live components, arrays of the lengths given.
         unsafe {
             assert_eq!(ffi::fmi2SetReal(cs, vrs.as_ptr(), 2, u.as_ptr()), 0);
@@ -140,7 +140,7 @@ fn the_step_path_does_not_allocate() {
             assert_eq!(ffi::fmi2SetTime(me, f64::from(i) * h), 0);
             assert_eq!(ffi::fmi2SetReal(me, vrs.as_ptr(), 2, u.as_ptr()), 0);
             assert_eq!(ffi::fmi2GetDerivatives(me, dx.as_mut_ptr(), 1), 0);
-            assert_eq!(ffi::fmi2GetEventIndicators(me, z.as_mut_ptr(), 2), 0);
+            assert_eq!(ffi::fmi2GetEventIndicators(me, z.as_mut_ptr(), 4), 0);
             assert_eq!(ffi::fmi2GetReal(me, f_vr.as_ptr(), 1, f.as_mut_ptr()), 0);
             if i % 50 == 0 {
                 // An event iteration now and then (valve updates).

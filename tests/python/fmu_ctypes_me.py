@@ -78,7 +78,7 @@ class Model(fmu_ctypes.Slave):
     def __init__(self, lib: Library, guid: str, fmu_type=MODEL_EXCHANGE, **kw):
         super().__init__(lib, guid, fmu_type=fmu_type, **kw)
 
-    # ---- the ME functions; arrays of length `n` (default: the model's nx = 1, ni = 2) ----------
+    # ---- the ME functions; arrays of length `n` (default: the model's nx = 1, ni = 4) ----------
     def enter_event_mode(self):
         return self.lib.fmi2EnterEventMode(self.c)
 
@@ -115,7 +115,7 @@ class Model(fmu_ctypes.Slave):
     def get_derivatives(self, n=1):
         return self._array(self.lib.fmi2GetDerivatives, n)
 
-    def get_event_indicators(self, n=2):
+    def get_event_indicators(self, n=4):
         return self._array(self.lib.fmi2GetEventIndicators, n)
 
     def get_nominals(self, n=1):

@@ -308,3 +308,212 @@ def test_the_terms_are_off_by_default(hd_model_description):
             ("parameter", "fixed", "Real", start, unit), name
     v = md["f_fric"]
     assert (v.causality, v.valueReference, v.unit) == ("output", 21, "N")
+
+
+# ==== end stops (docs/model.md D17) ==========================================================
+#
+# The reference, written out from the issue: δ = s_rel − s_rebound_stop > 0 adds
+# f_stop = k_stop·δ + k3_stop·δ³, δ = −s_rel − s_bump_stop > 0 adds −(k_stop·δ + k3_stop·δ³);
+# f_stop is part of f (and f_rod), not of lossPower.
+
+STOPS = dict(stops=True, s_rebound_stop=0.07, s_bump_stop=0.05, k_stop=2.0e5, k3_stop=3.0e8)
+VR.update(f_stop=22, stops=140, s_rebound_stop=141, s_bump_stop=142, k_stop=143, k3_stop=144)
+
+
+def stop_reference(p, s):
+    s = np.asarray(s, float)
+    dr = s - p["s_rebound_stop"]
+    db = -s - p["s_bump_stop"]
+    k, k3 = p["k_stop"], p["k3_stop"]
+    return np.where(dr > 0, k * dr + k3 * dr ** 3, np.where(db > 0, -(k * db + k3 * db ** 3), 0.0))
+
+
+def stop_points():
+    # free, on each contact, inside each stop; with velocities through both valves
+    ss = [0.0, 0.03, 0.069, 0.07, 0.0701, 0.08, 0.1, 0.15, -0.049, -0.05, -0.0501, -0.06, -0.09, -0.2]
+    vs = [0.002, -0.3, 0.05, -0.01, 0.7, -0.002, 0.2, -1.0, 0.0, 0.3, -0.05, 1.2, -0.7, 0.01]
+    return list(zip(ss, vs))
+
+
+@pytest.mark.parametrize("fmi", ["2.0", "3.0"])
+def test_stop_forces_on_both_sides_are_in_f_not_in_loss_power(hd_fmu_path, fmu3, fmi):
+    p = params(True, **STOPS)
+    points = stop_points()
+    h = 1.0 / 64
+    res = fmpy.simulate_fmu(str(hd_fmu_path if fmi == "2.0" else fmu3), start_time=0.0,
+                            stop_time=len(points) * h, step_size=h, output_interval=h,
+                            input=held_table(points, h), start_values=p,
+                            output=["s_rel", "v_rel", "energy", "f_stop", *REALS])
+    s, v = np.array([x for x, _ in points]), np.array([y for _, y in points])
+    assert np.array_equal(res["s_rel"][1:], s)
+    want = reference(p, s, v)
+    f_stop = stop_reference(p, s)
+    assert np.sum(f_stop > 0) == 4 and np.sum(f_stop < 0) == 4
+    np.testing.assert_allclose(res["f_stop"][1:], f_stop, rtol=1e-13, atol=1e-9)
+    np.testing.assert_allclose(res["f"][1:], want["f"] + f_stop, rtol=1e-11, atol=1e-9)
+    np.testing.assert_allclose(res["f_rod"][1:], want["f_rod"] + f_stop, rtol=1e-11, atol=1e-9)
+    # not in the dissipated power: lossPower and energy as without stops
+    np.testing.assert_allclose(res["lossPower"][1:], want["lossPower"], rtol=1e-11,
+                               atol=1e-12 * np.max(np.abs(want["lossPower"])))
+    np.testing.assert_allclose(res["energy"][1:], np.cumsum(want["lossPower"]) * h, rtol=1e-12)
+    for name in ("f_damp", "f_gas", "f_fric", "p12", "p32"):
+        np.testing.assert_allclose(res[name][1:], want[name], rtol=1e-11,
+                                   atol=1e-12 * np.max(np.abs(want[name])), err_msg=name)
+
+
+@pytest.mark.parametrize("fmi", ["2.0", "3.0"])
+def test_me_stop_contacts_are_state_events_at_the_contact_times(hd_fmu_path, fmu3, fmi):
+    """s_rel ramps from −0.15 m to +0.15 m over 1 s (v_rel = 0: no valve event): the solver
+    stops where s_rel crosses −s_bump_stop (the bump contact ends) and s_rebound_stop (the
+    rebound contact begins); between them f_stop is 0, beyond them the contact's formula (which
+    a frozen contact without events would get wrong)."""
+    p = params(True, **STOPS)
+    s0, s1 = -0.15, 0.15
+    table = np.array([(0.0, s0, 0.0), (1.0, s1, 0.0)],
+                     dtype=[("time", float), ("s_rel", float), ("v_rel", float)])
+    res = fmpy.simulate_fmu(str(hd_fmu_path if fmi == "2.0" else fmu3), fmi_type="ModelExchange",
+                            stop_time=1.0, output_interval=1e-2, solver="CVode",
+                            relative_tolerance=1e-8, input=table, start_values=p,
+                            output=["s_rel", "f_stop", "f", "f_gas", "f_damp"])
+    tt = res["time"]
+    grid = np.abs(tt * 100 - np.round(tt * 100)) < 1e-9
+    events = sorted(set(np.round(tt[~grid], 15)))
+    want = [(-p["s_bump_stop"] - s0) / (s1 - s0), (p["s_rebound_stop"] - s0) / (s1 - s0)]
+    assert len(events) == 2, events
+    for tg, tw in zip(events, want):
+        assert abs(tg - tw) < 1e-12, (tg, tw)
+    ref = stop_reference(p, res["s_rel"])
+    ok = np.all([np.abs(tt - te) > 1e-9 for te in want], axis=0)
+    assert np.sum(ref[ok] > 0) > 10 and np.sum(ref[ok] < 0) > 10
+    np.testing.assert_allclose(res["f_stop"][ok], ref[ok], rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(res["f"][ok], (res["f_gas"] + res["f_damp"] + ref)[ok],
+                               rtol=1e-12, atol=1e-9)
+
+
+def test_me_stop_indicators_and_event_updates(hd_model_description, hd_lib):
+    """The indicators s_rel − s_rebound_stop and s_rel + s_bump_stop (the valves' two first);
+    the contact changes only at event updates, and right after one no indicator is 0."""
+    import fmu_ctypes_me as me
+    p = params(True, **STOPS)
+    m = me.Model(me.Library(hd_lib.path), hd_model_description.guid)
+    names = {v.name: v.valueReference for v in hd_model_description.modelVariables}
+    kinds = [{names[k]: x for k, x in p.items() if type(x) is ty} for ty in (float, int, bool)]
+    m.goto_me("ContinuousTimeMode", reals=kinds[0], integers=kinds[1], booleans=kinds[2])
+
+    def z():
+        st, x = m.get_event_indicators(4)
+        assert st == fc.OK
+        return x[2:]
+
+    def f_stop():
+        return m.get_real([VR["f_stop"]])[1][0]
+
+    sr, sb, k, k3 = p["s_rebound_stop"], p["s_bump_stop"], p["k_stop"], p["k3_stop"]
+    for s in (0.01, 0.08):
+        # continuous-time mode: the contact is frozen (free), f_stop stays 0 past the stop
+        assert m.set_real([VR["s_rel"]], [s]) == fc.OK
+        assert z() == [s - sr, s + sb]
+        assert f_stop() == 0.0
+    assert m.enter_event_mode() == fc.OK
+    assert m.new_discrete_states()[0] == fc.OK
+    d = 0.08 - sr
+    assert f_stop() == pytest.approx(k * d + k3 * d ** 3, rel=1e-13)
+    assert m.enter_continuous_time_mode() == fc.OK
+    # in contact the branch extends: just inside the free range it pulls (no event yet)
+    assert m.set_real([VR["s_rel"]], [0.069]) == fc.OK
+    assert f_stop() == pytest.approx(-(k * 0.001 + k3 * 1e-9), rel=1e-9)
+    # an event update exactly at the contact keeps the contact (hysteresis), indicators not 0
+    for s, want in [(sr, 1), (-sb, -1)]:
+        assert m.enter_event_mode() == fc.OK
+        assert m.set_real([VR["s_rel"]], [s]) == fc.OK
+        assert m.new_discrete_states()[0] == fc.OK
+        zz = z()
+        assert 0.0 not in zz, zz
+        assert (zz[0] > 0) == (want == 1) and (zz[1] < 0) == (want == -1), (s, zz)
+        assert f_stop() == 0.0
+        assert m.enter_continuous_time_mode() == fc.OK
+    m.free()
+
+
+def test_stop_derivatives_match_central_differences(hd_model_description, unzipped):
+    p = params(True, **STOPS)
+    a = Cs(hd_model_description, unzipped, p)
+    f = a.fmu
+    outs = ["f", "f_stop", "f_rod", "f_gas", "lossPower"]
+    vrs = [VR[n] for n in outs]
+    for s, v in [(0.085, 0.1), (0.12, -0.4), (-0.07, 0.02), (-0.12, -0.9), (0.02, 0.3)]:
+        f.setReal([1, 2], [s, v])
+        d_s = f.getDirectionalDerivative(vrs, [1], [1.0])
+        h = 1e-7
+        f.setReal([1], [s + h])
+        up = f.getReal(vrs)
+        f.setReal([1], [s - h])
+        dn = f.getReal(vrs)
+        f.setReal([1], [s])
+        for name, an, a_, b_ in zip(outs, d_s, up, dn):
+            num = (a_ - b_) / (2 * h)
+            assert abs(an - num) <= 1e-6 * max(abs(num), 1.0), (s, name, an, num)
+        ds_stop = d_s[outs.index("f_stop")]
+        dr, db = s - p["s_rebound_stop"], -s - p["s_bump_stop"]
+        dd = dr if dr > 0 else db
+        want = p["k_stop"] + 3 * p["k3_stop"] * dd ** 2 if max(dr, db) > 0 else 0.0
+        assert ds_stop == pytest.approx(want, rel=1e-12, abs=1e-9), (s, ds_stop, want)
+        assert f.getDirectionalDerivative([VR["f_stop"]], [2], [1.0]) == [0.0]
+    a.free()
+
+
+def test_the_stops_are_part_of_the_fmu_state(hd_model_description, unzipped):
+    md = hd_model_description
+    p = params(True, **STOPS)
+    a = Cs(md, unzipped, p)
+    f = a.fmu
+    f.setReal([1, 2], [-0.08, 0.2])
+    f.doStep(0.0, 0.01)
+    names = ["s_rebound_stop", "s_bump_stop", "k_stop", "k3_stop", "f", "f_stop", "energy"]
+    before = get(a, *names)
+    assert f.getBoolean([VR["stops"]]) == [True]
+    blob = f.serializeFMUstate(f.getFMUstate())
+    b = Cs(md, unzipped)
+    assert get(b, "f_stop") == [0.0] and b.fmu.getBoolean([VR["stops"]]) == [False]
+    b.fmu.setFMUstate(b.fmu.deSerializeFMUstate(blob))
+    assert b.fmu.getBoolean([VR["stops"]]) == [True]
+    assert [x.hex() for x in get(b, *names)] == [x.hex() for x in before]
+    assert before[names.index("f_stop")] == pytest.approx(float(stop_reference(p, -0.08)), rel=1e-13)
+    a.free()
+    b.free()
+
+
+@pytest.mark.parametrize("name,value,allowed", [
+    ("s_rebound_stop", 0.0, "(0, inf)"), ("s_rebound_stop", -0.1, "(0, inf)"),
+    ("s_bump_stop", 0.0, "(0, inf)"), ("s_bump_stop", math.inf, "(0, inf)"),
+    ("k_stop", -1.0, "[0, inf)"), ("k_stop", math.nan, "[0, inf)"),
+    ("k3_stop", -1.0, "[0, inf)"), ("k3_stop", math.inf, "[0, inf)")])
+def test_out_of_range_stop_parameters_are_refused(new_slave, name, value, allowed):
+    sl = new_slave().goto("InitializationMode")
+    assert sl.set_real([VR[name]], [value]) == fc.ERROR
+    msg = sl.messages(status=fc.ERROR)[-1]
+    assert "fmi2SetReal" in msg and name in msg and allowed in msg, msg
+
+
+def test_an_overflowing_stop_force_is_refused_with_the_range(new_slave):
+    sl = new_slave().goto("InitializationMode")
+    assert sl.set_boolean([VR["stops"]], [True]) == fc.OK
+    assert sl.set_real([VR["k3_stop"]], [1e300]) == fc.OK
+    assert sl.exit_init() == fc.OK
+    assert sl.set_real([1], [1e3]) == fc.ERROR
+    msg = sl.messages(status=fc.ERROR)[-1]
+    assert "fmi2SetReal" in msg and "s_rel = 1000" in msg and "end-stop force" in msg, msg
+    assert "allowed range" in msg, msg
+
+
+def test_the_stops_are_off_by_default(hd_model_description):
+    md = {v.name: v for v in hd_model_description.modelVariables}
+    for name, start, unit in [("s_rebound_stop", 0.1, "m"), ("s_bump_stop", 0.1, "m"),
+                              ("k_stop", 1.0e5, "N/m"), ("k3_stop", 1.0e7, "N/m3")]:
+        v = md[name]
+        assert (v.causality, v.variability, v.type, float(v.start), v.unit) == \
+            ("parameter", "fixed", "Real", start, unit), name
+    v = md["stops"]
+    assert (v.causality, v.variability, v.type, v.start) == ("parameter", "fixed", "Boolean", "false")
+    v = md["f_stop"]
+    assert (v.causality, v.valueReference, v.unit) == ("output", 22, "N")

@@ -58,8 +58,9 @@ def test_fmi3_interface_matches_the_fmi2_interface_number_for_number(fmu3, md3, 
             (a.valueReference, a.causality, a.variability, a.unit, a.start, a.description), name
         assert b.type == fmi3_type[a.type], name
     extra = set(v3) - set(v2)
-    assert extra == {"time", "z_reboundValve", "z_compressionValve"}
-    assert [z.variable.name for z in md3.eventIndicators] == ["z_reboundValve", "z_compressionValve"]
+    indicators = ["z_reboundValve", "z_compressionValve", "z_reboundStop", "z_bumpStop"]
+    assert extra == {"time", *indicators}
+    assert [z.variable.name for z in md3.eventIndicators] == indicators
     assert len(md3.eventIndicators) == md2.numberOfEventIndicators
     assert [d.variable.name for d in md3.derivatives] == ["lossPower"]
     assert md3.modelExchange.providesAdjointDerivatives and md3.coSimulation.providesAdjointDerivatives
@@ -374,7 +375,8 @@ def test_event_indicators_and_time_are_variables(new3, md3):
     assert st == OK
     assert_close(z[0], v - v_open, "z0")
     assert_close(z[1], v + v_open, "z1")
-    assert z[2] == 0.0                         # time
+    assert z[2:4] == [1.0, 1.0]                # the end stops' (off: constant 1, D17)
+    assert z[4] == 0.0                         # time
     assert i.set([z_vrs[0]], [1.0]) == ERROR and "local" in i.log[-1][1]
 
 

@@ -41,6 +41,7 @@ INTERFACE = {
     "energy": (19, "output", "continuous", "Real"),
     "f_rod": (20, "output", "continuous", "Real"),
     "f_fric": (21, "output", "continuous", "Real"),
+    "f_stop": (22, "output", "continuous", "Real"),
     "rho": (100, "parameter", "fixed", "Real"),
     "Cd1": (101, "parameter", "fixed", "Real"),
     "Cd2": (102, "parameter", "fixed", "Real"),
@@ -73,6 +74,11 @@ INTERFACE = {
     "c_hs_compression": (133, "parameter", "fixed", "Real"),
     "F_friction": (134, "parameter", "fixed", "Real"),
     "v_friction": (135, "parameter", "fixed", "Real"),
+    "stops": (140, "parameter", "fixed", "Boolean"),
+    "s_rebound_stop": (141, "parameter", "fixed", "Real"),
+    "s_bump_stop": (142, "parameter", "fixed", "Real"),
+    "k_stop": (143, "parameter", "fixed", "Real"),
+    "k3_stop": (144, "parameter", "fixed", "Real"),
     "lambda": (200, "calculatedParameter", "fixed", "Real"),
     "alpha": (201, "calculatedParameter", "fixed", "Real"),
     "p12_limit": (202, "calculatedParameter", "tunable", "Real"),
@@ -99,6 +105,9 @@ PAPER.update(PER_DIRECTION)
 TERMS = dict(c_ls_rebound=0.0, c_ls_compression=0.0, c_hs_rebound=0.0, c_hs_compression=0.0,
              F_friction=0.0, v_friction=0.01)
 PAPER.update(TERMS)
+#: The end stops of docs/model.md D17 at their start values: off.
+STOPS = dict(stops=False, s_rebound_stop=0.1, s_bump_stop=0.1, k_stop=1.0e5, k3_stop=1.0e7)
+PAPER.update(STOPS)
 
 #: A physically valid parameter set in which every value differs from the paper's.
 CUSTOM = dict(rho=870.0, Cd1=0.62, Cd2=0.81, A_P=3.1e-3, A_R=4.2e-4, a1=2.2e-6, a2=4.5e-6,
@@ -111,7 +120,9 @@ CUSTOM_PER_DIRECTION = dict(reliefSetting=3, p_relief_rebound=2.0e4, p_relief_co
                             a1_scale_rebound=1.3, a1_scale_compression=0.8,
                             a2_scale_rebound=1.6, a2_scale_compression=0.7,
                             c_ls_rebound=800.0, c_ls_compression=350.0, c_hs_rebound=40.0,
-                            c_hs_compression=25.0, F_friction=15.0, v_friction=0.03)
+                            c_hs_compression=25.0, F_friction=15.0, v_friction=0.03,
+                            stops=True, s_rebound_stop=0.12, s_bump_stop=0.09, k_stop=2.5e5,
+                            k3_stop=4.0e7)
 
 REAL_OUTPUTS = ["f", "f_gas", "f_damp", "p12", "p32", "p30", "beta", "lossPower", "energy"]
 
@@ -257,7 +268,8 @@ def test_model_description_declares_the_documented_interface(hd_model_descriptio
     assert md.fmiVersion == "2.0"
     assert md.coSimulation is not None and md.coSimulation.modelIdentifier == "HydraulicDamper"
     assert md.modelExchange is not None and md.modelExchange.modelIdentifier == "HydraulicDamper"
-    assert md.numberOfEventIndicators == 2
+    # the two relief valves and the two end stops (docs/model.md D17)
+    assert md.numberOfEventIndicators == 4
     assert [d.variable.name for d in md.derivatives] == ["lossPower"]
     assert [d.variable.derivative.name for d in md.derivatives] == ["energy"]
     got = {v.name: (v.valueReference, v.causality, v.variability, v.type) for v in md.modelVariables}
@@ -295,7 +307,9 @@ RANGES = {
     "a2_scale_compression": (0.0, None, True), "c_ls_rebound": (0.0, None, False),
     "c_ls_compression": (0.0, None, False), "c_hs_rebound": (0.0, None, False),
     "c_hs_compression": (0.0, None, False), "F_friction": (0.0, None, False),
-    "v_friction": (0.0, None, True),
+    "v_friction": (0.0, None, True), "s_rebound_stop": (0.0, None, True),
+    "s_bump_stop": (0.0, None, True), "k_stop": (0.0, None, False),
+    "k3_stop": (0.0, None, False),
 }
 
 
@@ -720,7 +734,7 @@ def test_the_documentation_contains_the_model_and_cites_the_paper(hd_fmu_path):
     assert "Analysis of a Modified Passive Hydraulic Damper with Variable Damping Characteristics" in html
     model_md = (pathlib.Path(__file__).resolve().parents[2] / "docs" / "model.md").read_text()
     decisions = [line.split("—")[0].strip("* ") for line in model_md.splitlines() if line.startswith("**D") and " — " in line]
-    assert len(decisions) == 16
+    assert len(decisions) == 17
     for d in decisions:
         assert f"<strong>{d} —" in html, d
     assert "shared/paper" not in html

@@ -399,7 +399,7 @@ ME_CALLS = {
     "fmi2CompletedIntegratorStep": lambda m: m.completed_integrator_step()[0],
     "fmi2SetTime": lambda m: m.set_time(0.25),
     "fmi2SetContinuousStates": lambda m: m.set_continuous_states([0.5]),
-    "fmi2GetEventIndicators": lambda m: m.get_event_indicators(2)[0],
+    "fmi2GetEventIndicators": lambda m: m.get_event_indicators(4)[0],
     "fmi2GetContinuousStates": lambda m: m.get_continuous_states(1)[0],
     "fmi2GetDerivatives": lambda m: m.get_derivatives(1)[0],
     "fmi2GetNominalsOfContinuousStates": lambda m: m.get_nominals(1)[0],
@@ -524,12 +524,14 @@ WRONG_LENGTHS = [
     ("fmi2GetEventIndicators", "ni", 0, lambda m, k: m.get_event_indicators(k)[0]),
     ("fmi2GetEventIndicators", "ni", 1, lambda m, k: m.get_event_indicators(k)[0]),
     ("fmi2GetEventIndicators", "ni", 3, lambda m, k: m.get_event_indicators(k)[0]),
+    ("fmi2GetEventIndicators", "ni", 5, lambda m, k: m.get_event_indicators(k)[0]),
 ]
 
 
 @pytest.mark.parametrize("func,what,k,call", WRONG_LENGTHS, ids=[f"{f}-{w}{k}" for f, w, k, _ in WRONG_LENGTHS])
 def test_me_wrong_array_lengths_are_refused_with_a_message(new_model, func, what, k, call):
-    """nx must be 1 (numberOfContinuousStates: energy) and ni 2 (numberOfEventIndicators)."""
+    """nx must be 1 (numberOfContinuousStates: energy) and ni 4 (numberOfEventIndicators: the two
+    relief valves and the two end stops, docs/model.md D17)."""
     m = new_model().goto_me("ContinuousTimeMode", reals={VR_V: 0.003})
     assert m.set_continuous_states([1.25]) == fc.OK
     assert call(m, k) == fc.ERROR
@@ -589,9 +591,11 @@ def test_me_derivatives_and_indicators_are_finite_and_match_the_paper(new_model,
                 _, _, f_damp = model.damping(v, mode)
                 want = float(f_damp) * v
                 assert abs(dx[0] - want) <= 1e-12 * abs(want) + 1e-300, (case, mode, s, v, dx[0], want)
-                st, z = m.get_event_indicators(2)
+                st, z = m.get_event_indicators(4)
                 assert st == fc.OK and all(math.isfinite(x) for x in z), (s, v, z)
-                wz = [v - model.v_open, v + model.v_open] if relief else [1.0, 1.0]
+                # the valves' two, then the end stops' two (constant 1: stops off)
+                wz = ([v - model.v_open, v + model.v_open] if relief else [1.0, 1.0]) + [1.0, 1.0]
+                assert len(z) == len(wz) == 4
                 for a, b in zip(z, wz):
                     assert abs(a - b) <= 1e-12 * max(abs(b), model.v_open), (case, v, z, wz)
                 # the valve is a discrete state: unchanged in continuous-time mode
@@ -609,13 +613,13 @@ def z_root(m, side):
     for _ in range(400):
         mid = 0.5 * (lo + hi)
         assert m.set_real([VR_V], [sgn * mid]) == fc.OK
-        if sgn * m.get_event_indicators(2)[1][side] > 0:
+        if sgn * m.get_event_indicators(4)[1][side] > 0:
             hi = mid
         else:
             lo = mid
     for v in (lo, hi):
         assert m.set_real([VR_V], [sgn * v]) == fc.OK
-        if m.get_event_indicators(2)[1][side] == 0.0:
+        if m.get_event_indicators(4)[1][side] == 0.0:
             return sgn * v
     return None
 
@@ -644,7 +648,7 @@ def test_me_valve_after_an_event_update_agrees_with_the_indicator_signs(new_mode
                 assert m.enter_event_mode() == fc.OK
                 assert m.set_real([VR_V], [float(v)]) == fc.OK
                 assert m.new_discrete_states()[0] == fc.OK
-                st, z = m.get_event_indicators(2)
+                st, z = m.get_event_indicators(4)
                 valve = m.get_integer([VR_VALVE])[1][0]
                 if z[side] != 0.0:
                     want = 1 if z[0] > 0 else (-1 if z[1] < 0 else 0)
@@ -682,11 +686,11 @@ def test_me_no_indicator_is_zero_after_an_event_update(new_model, side, valve_be
     assert v0 is not None, "no float v_rel with the indicator exactly 0 for the default parameters"
     assert m.get_integer([VR_VALVE]) == (fc.OK, [before])
     assert m.set_real([VR_V], [v0]) == fc.OK
-    assert m.get_event_indicators(2)[1][side] == 0.0
+    assert m.get_event_indicators(4)[1][side] == 0.0
     # the integrator stops at this root: event update there
     assert m.enter_event_mode() == fc.OK
     assert m.new_discrete_states()[0] == fc.OK
-    st, z = m.get_event_indicators(2)
+    st, z = m.get_event_indicators(4)
     valve = m.get_integer([VR_VALVE])[1][0]
     assert st == fc.OK and 0.0 not in z, (
         f"after the event update at v_rel = {v0!r} (valve {before} -> {valve}) the indicators are {z}: "

@@ -107,7 +107,8 @@ fn model_exchange_through_the_fmi_crate_matches_the_paper() {
     assert!(!flags.discrete_states_need_update && !flags.terminate_simulation);
     inst.enter_continuous_time_mode()
         .expect("fmi3EnterContinuousTimeMode failed");
-    let mut z_prev = [0.0; 2];
+    // The valves' two indicators, then the end stops' two (constant 1: stops off, D17).
+    let mut z_prev = [0.0; 4];
     inst.get_event_indicators(&mut z_prev).unwrap();
     let (mut t, mut x) = (0.0, [0.0]);
     let mut events = 0;
@@ -121,7 +122,7 @@ fn model_exchange_through_the_fmi_crate_matches_the_paper() {
         let (s, v) = input(t, a);
         inst.set_float64(&[vr::S_REL, vr::V_REL], &[s, v]).unwrap();
         inst.set_continuous_states(&x).unwrap();
-        let mut z = [0.0; 2];
+        let mut z = [0.0; 4];
         inst.get_event_indicators(&mut z).unwrap();
         if z.iter().zip(&z_prev).any(|(a, b)| (a > &0.0) != (b > &0.0)) {
             inst.enter_event_mode().expect("fmi3EnterEventMode failed");

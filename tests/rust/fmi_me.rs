@@ -67,15 +67,17 @@ fn model_exchange_events_states_and_outputs_match_the_paper() {
     assert_eq!(nx, [0.0], "energy starts at 0 J");
     let (n, h) = (4_000usize, 1.0 / 4_000.0);
     let (mut energy, mut events, mut want_energy) = (0.0, Vec::new(), 0.0);
-    let mut z_old = [0.0f64; 2];
+    // The valves' two indicators, then the end stops' two (constant 1: stops off, D17).
+    let mut z_old = [0.0f64; 4];
     for k in 0..=n {
         let t = k as f64 * h;
         let (s, v) = input(t, a);
         inst.set_time(t).unwrap();
         Common::set_real(&mut inst, &[vr::S_REL, vr::V_REL], &[s, v]).unwrap();
         inst.set_continuous_states(&[energy]).unwrap();
-        let mut z = [0.0f64; 2];
+        let mut z = [0.0f64; 4];
         inst.get_event_indicators(&mut z).unwrap();
+        assert_eq!(z[2..], [1.0, 1.0]);
         if k > 0 && (z[0].signum() != z_old[0].signum() || z[1].signum() != z_old[1].signum()) {
             // A state event in (t − h, t]: event mode, update the valve, back.
             inst.enter_event_mode().unwrap();

@@ -247,10 +247,12 @@ fn me_continuous_from((mut i, log): (Instance, Collect)) -> (Instance, Collect) 
     (i, log)
 }
 
+/// The two relief-valve indicators (the end stops' two, constant 1 without stops, after them).
 fn indicators(i: &mut Instance) -> [f64; 2] {
-    let mut z = [f64::NAN; 2];
+    let mut z = [f64::NAN; 4];
     assert_eq!(i.get_event_indicators(&mut z), Status::Ok);
-    z
+    assert_eq!(z[2..], [1.0, 1.0], "no end stops");
+    [z[0], z[1]]
 }
 
 #[test]

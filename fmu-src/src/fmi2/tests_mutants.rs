@@ -1263,9 +1263,9 @@ fn me_event_updates_switch_exactly_at_the_switch_points() {
     let (mut i, _) = ready_kind(Kind::ModelExchange);
     let v = Vr::VRel as u32;
     let z = |i: &mut Instance| {
-        let mut z = [0.0; 2];
+        let mut z = [0.0; 4];
         assert_eq!(i.get_event_indicators(&mut z), Status::Ok);
-        z
+        [z[0], z[1]]
     };
     let valve = |i: &mut Instance| {
         let mut x = [9];
@@ -1987,17 +1987,18 @@ fn model_exchange_hot_paths_serve_continuous_time_mode_and_decline_otherwise() {
     assert!(i.try_get_derivatives_hot(&mut dx));
     let want = alpha * c * v * v * v;
     assert!((dx[0] - want).abs() <= 1e-12 * want, "{} vs {want}", dx[0]);
-    let mut z = [f64::NAN; 2];
+    let mut z = [f64::NAN; 4];
     assert!(i.try_get_event_indicators_hot(&mut z));
-    for (got, want) in z.into_iter().zip([v - v_open, v + v_open]) {
+    // The valves' two, then the end stops' two (constant 1 without stops).
+    for (got, want) in z.into_iter().zip([v - v_open, v + v_open, 1.0, 1.0]) {
         assert!((got - want).abs() <= 1e-12 * want.abs(), "{z:?}");
     }
     // Wrong lengths: declined, nothing written.
     let mut dx2 = [f64::NAN; 2];
     assert!(!i.try_get_derivatives_hot(&mut dx2));
-    let mut z3 = [f64::NAN; 3];
+    let mut z3 = [f64::NAN; 5];
     assert!(!i.try_get_event_indicators_hot(&mut z3));
-    let mut z1 = [f64::NAN; 1];
+    let mut z1 = [f64::NAN; 3];
     assert!(!i.try_get_event_indicators_hot(&mut z1));
     assert!(dx2.iter().chain(&z3).chain(&z1).all(|x| x.is_nan()));
     // logCalls on, and after fmi2Fatal: declined, nothing changed.
@@ -2013,7 +2014,7 @@ fn model_exchange_hot_paths_serve_continuous_time_mode_and_decline_otherwise() {
         assert_eq!(i.time(), 0.0, "{what}");
         let mut dx = [f64::NAN];
         assert!(!i.try_get_derivatives_hot(&mut dx), "{what}");
-        let mut z = [f64::NAN; 2];
+        let mut z = [f64::NAN; 4];
         assert!(!i.try_get_event_indicators_hot(&mut z), "{what}");
         assert!(dx.iter().chain(&z).all(|x| x.is_nan()), "{what}");
     }
@@ -2052,7 +2053,7 @@ fn a_wrong_array_length_names_the_states_or_the_indicators() {
     assert_eq!(i.get_event_indicators(&mut [0.0; 3]), Status::Error);
     assert!(
         log.last()
-            .contains("ni = 3, but the model has 2 event indicators"),
+            .contains("ni = 3, but the model has 4 event indicators"),
         "{}",
         log.last()
     );

@@ -119,13 +119,14 @@ fn the_instantiation_token_is_a_guid_of_its_own() {
 
 /// fmi3GetNumberOfEventIndicators and fmi3GetNumberOfContinuousStates (FMI 3.0, 3.2.4, allowed
 /// in Instantiated among others): the damper has one event indicator per relief valve (the
-/// rebound and the compression valve each open at their own velocity, eq. (11)), and one
+/// rebound and the compression valve each open at their own velocity, eq. (11)) and one per end
+/// stop (docs/model.md D17; constant 1 without stops), and one
 /// continuous state, the dissipated energy (the integral of lossPower = f_damp*v_rel); the
 /// forces are algebraic in the inputs.
 #[test]
 fn the_numbers_of_event_indicators_and_states_are_the_models() {
     let (mut i, _) = new3(Kind::ModelExchange);
-    assert_eq!(i.number_of(Func::GetNumberOfEventIndicators), Ok(2));
+    assert_eq!(i.number_of(Func::GetNumberOfEventIndicators), Ok(4));
     assert_eq!(i.number_of(Func::GetNumberOfContinuousStates), Ok(1));
 }
 

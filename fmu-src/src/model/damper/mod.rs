@@ -20,6 +20,8 @@ struct Hot {
     f_damp: f64,
     /// Seal friction (D16; 0 on the paper's path).
     f_fric: f64,
+    /// End-stop force (D17; 0 on the paper's path).
+    f_stop: f64,
     loss: f64,
 }
 
@@ -44,6 +46,11 @@ pub struct Damper {
     pub valve: i32,
     /// The valve position last reported as an event.
     pub reported_valve: i32,
+    /// The end-stop contact (+1 rebound stop, −1 bump stop, 0 free; D17): a discrete state like
+    /// `valve`, following s_rel while `tracking`, else changing only at event updates.
+    pub stop: i32,
+    /// The contact last reported as an event.
+    pub reported_stop: i32,
     /// `true`: the valve follows v_rel at once (Co-Simulation, initialization); `false`: it
     /// changes only at event updates (Model Exchange).
     pub tracking: bool,
@@ -65,6 +72,8 @@ impl Default for Damper {
             energy: 0.0,
             valve: 0,
             reported_valve: 0,
+            stop: 0,
+            reported_stop: 0,
             tracking: true,
             derived: None,
             hot: None,
@@ -76,6 +85,7 @@ impl Default for Damper {
 enum Refused {
     Gas,
     Damp,
+    Stop,
 }
 
 fn real_param(p: &Params, vr: u32) -> Option<f64> {
@@ -108,6 +118,10 @@ fn real_param(p: &Params, vr: u32) -> Option<f64> {
         x if x == Vr::ChsCompression as u32 => p.c_hs_compression,
         x if x == Vr::FFriction as u32 => p.f_friction,
         x if x == Vr::VFriction as u32 => p.v_friction,
+        x if x == Vr::SReboundStop as u32 => p.s_rebound_stop,
+        x if x == Vr::SBumpStop as u32 => p.s_bump_stop,
+        x if x == Vr::KStop as u32 => p.k_stop,
+        x if x == Vr::K3Stop as u32 => p.k3_stop,
         _ => return None,
     })
 }
@@ -142,6 +156,10 @@ fn real_param_mut(p: &mut Params, vr: u32) -> Option<&mut f64> {
         x if x == Vr::ChsCompression as u32 => &mut p.c_hs_compression,
         x if x == Vr::FFriction as u32 => &mut p.f_friction,
         x if x == Vr::VFriction as u32 => &mut p.v_friction,
+        x if x == Vr::SReboundStop as u32 => &mut p.s_rebound_stop,
+        x if x == Vr::SBumpStop as u32 => &mut p.s_bump_stop,
+        x if x == Vr::KStop as u32 => &mut p.k_stop,
+        x if x == Vr::K3Stop as u32 => &mut p.k3_stop,
         _ => return None,
     })
 }
@@ -317,6 +335,18 @@ fn gas_error(p: &Params, s: f64) -> String {
 
 #[cold]
 #[inline(never)]
+fn stop_error(p: &Params, s: f64) -> String {
+    // |k·δ + k3·δ³| stays below f64::MAX/4 for |δ| below both bounds.
+    let big = f64::MAX / 4.0;
+    let bound = (big / p.k_stop.max(1.0)).min((big / p.k3_stop.max(1.0)).cbrt());
+    format!(
+        "input s_rel = {s} m makes the end-stop force k_stop*delta + k3_stop*delta^3 overflow (k_stop = {} N/m, k3_stop = {} N/m3); allowed range -s_bump_stop - {bound:e} m < s_rel < s_rebound_stop + {bound:e} m",
+        p.k_stop, p.k3_stop
+    )
+}
+
+#[cold]
+#[inline(never)]
 fn damp_error(p: &Params, d: &Derived, v: f64) -> String {
     format!(
         "input v_rel = {v} m/s makes the damping outputs overflow; allowed range |v_rel| < {:e} m/s",
@@ -370,6 +400,7 @@ impl Damper {
                 f_gas,
                 f_damp,
                 f_fric: 0.0,
+                f_stop: 0.0,
                 loss,
             },
             valve,
@@ -380,19 +411,23 @@ impl Damper {
     /// never on the FMI hot path (`try_set_inputs` declines, so the layer takes the slow path).
     #[cold]
     #[inline(never)]
-    fn hot_extended(&self, d: &Derived, s: f64, v: f64) -> Result<(Hot, i32), Refused> {
+    fn hot_extended(&self, d: &Derived, s: f64, v: f64) -> Result<(Hot, i32, i32), Refused> {
         let p = &self.params;
         if !(physics::gas_volume(p, s) > 0.0 && s < f64::INFINITY) {
             return Err(Refused::Gas);
         }
         let (p30, f_gas) = physics::gas_force(p, s);
-        let valve = if self.tracking {
-            physics::valve_at(p, d, v)
+        let (valve, stop) = if self.tracking {
+            (physics::valve_at(p, d, v), physics::stop_at(p, s))
         } else {
-            self.valve
+            (self.valve, self.stop_now())
         };
         let (f_damp, f_fric, loss) = physics::force_extended(p, d, v, valve);
-        let f = f_gas + f_damp + f_fric;
+        let (f_stop, _) = physics::stop_force(p, s, stop);
+        if !f_stop.is_finite() && f_gas.is_finite() {
+            return Err(Refused::Stop);
+        }
+        let f = f_gas + f_damp + f_fric + f_stop;
         if !(both_finite(f, loss) && v.is_finite()) {
             return Err(if f_gas.is_finite() {
                 Refused::Damp
@@ -407,10 +442,22 @@ impl Damper {
                 f_gas,
                 f_damp,
                 f_fric,
+                f_stop,
                 loss,
             },
             valve,
+            stop,
         ))
+    }
+
+    /// The end-stop contact in force now: the discrete state, 0 without stops.
+    #[inline]
+    fn stop_now(&self) -> i32 {
+        if self.params.stops {
+            self.stop
+        } else {
+            0
+        }
     }
 
     /// The event indicators, in m/s. Velocity-scaled: each crosses zero where the relief valve
@@ -418,24 +465,39 @@ impl Damper {
     /// each direction's own opening velocity); constant without relief valves. Each valve
     /// position reports the indicator of its own switch point: an open valve closes at
     /// v_open*(1 - HYSTERESIS), a closed one opens at v_open.
+    ///
+    /// Then the end stops' (D17), in m: s_rel − s_rebound_stop and s_rel + s_bump_stop, the
+    /// contact's own switch point in the same way (a contact ends at s_*_stop·(1 − HYSTERESIS));
+    /// constant 1 without end stops.
     #[inline]
-    fn indicators(&self, d: &Derived) -> [f64; 2] {
+    fn indicators(&self, d: &Derived) -> [f64; 4] {
         let v = self.v_rel;
-        if self.params.relief {
-            let at = |vo: f64, open: bool| {
-                if open {
-                    vo * (1.0 - HYSTERESIS)
-                } else {
-                    vo
-                }
-            };
+        let at = |x0: f64, on: bool| {
+            if on {
+                x0 * (1.0 - HYSTERESIS)
+            } else {
+                x0
+            }
+        };
+        let [z0, z1] = if self.params.relief {
             [
                 v - at(d.dirs[physics::REBOUND].v_open, self.valve == 1),
                 v + at(d.dirs[physics::COMPRESSION].v_open, self.valve == -1),
             ]
         } else {
             [1.0, 1.0]
-        }
+        };
+        let p = &self.params;
+        let [z2, z3] = if p.stops {
+            let s = self.s_rel;
+            [
+                s - at(p.s_rebound_stop, self.stop == 1),
+                s + at(p.s_bump_stop, self.stop == -1),
+            ]
+        } else {
+            [1.0, 1.0]
+        };
+        [z0, z1, z2, z3]
     }
 
     #[cold]
@@ -443,6 +505,7 @@ impl Damper {
         match why {
             Refused::Gas => gas_error(&self.params, s),
             Refused::Damp => damp_error(&self.params, d, v),
+            Refused::Stop => stop_error(&self.params, s),
         }
     }
 
@@ -541,6 +604,7 @@ impl Damper {
             x if x == Vr::LossPower as u32 => Some(h.loss),
             x if x == Vr::Energy as u32 => Some(self.energy),
             x if x == Vr::FFric as u32 => Some(h.f_fric),
+            x if x == Vr::FStop as u32 => Some(h.f_stop),
             _ => None,
         }
     }
@@ -589,6 +653,14 @@ impl Damper {
                 ));
             }
         }
+        for x in [self.stop, self.reported_stop] {
+            if !(-1..=1).contains(&x) || (x != 0 && !self.params.stops) {
+                return Err(format!(
+                    "the state holds the end-stop contact {x} with stops = {}; allowed -1, 0, 1 with stops, 0 without",
+                    self.params.stops
+                ));
+            }
+        }
         Ok(())
     }
 }
@@ -613,18 +685,22 @@ pub const HYSTERESIS: f64 = 1e-12;
 
 /// The Reals of the state: 14 parameters, 7 model values (s_rel, v_rel, ds, dv, energy), then
 /// (appended in format 3 of the damper's bytes) the 8 per-direction parameters.
-const STATE_REALS: usize = 14 + 7 + 8 + STATE_EXT_REALS;
+const STATE_REALS: usize = 14 + 7 + 8 + STATE_EXT_REALS + STATE_STOP_REALS;
 /// Where the 8 per-direction Reals start (after the flags, valves and tracking byte).
 const STATE_DIR_AT: usize = (14 + 7) * 8 + 4 + 1 + 4 + 4 + 1;
 /// The Reals of D16 (format 4): c_ls and c_hs per direction, F_friction, v_friction, appended
 /// after the relief selector.
 const STATE_EXT_REALS: usize = 6;
 const STATE_EXT_AT: usize = STATE_DIR_AT + 8 * 8 + 4;
+/// The end stops of D17 (format 5), after the Reals of D16: the contact and the reported contact
+/// (i32 each), the `stops` flag (a byte), then s_rebound_stop, s_bump_stop, k_stop, k3_stop.
+const STATE_STOP_REALS: usize = 4;
+const STATE_STOP_AT: usize = STATE_EXT_AT + 8 * STATE_EXT_REALS;
 
 impl Model for Damper {
     const INFO: &'static crate::model::table::ModelInfo = &variables::INFO;
     const INPUTS: &'static [u32] = &[Vr::SRel as u32, Vr::VRel as u32];
-    const STATE_BYTES: usize = STATE_REALS * 8 + 4 + 1 + 4 + 4 + 1 + 4;
+    const STATE_BYTES: usize = STATE_REALS * 8 + 4 + 1 + 4 + 4 + 1 + 4 + 4 + 4 + 1;
 
     fn start() -> Self {
         Damper::default()
@@ -688,6 +764,8 @@ impl Model for Damper {
     fn get_boolean(&mut self, v: &Variable) -> Result<bool, String> {
         Ok(if is(v, Vr::ReliefSplit) {
             self.params.relief_split
+        } else if is(v, Vr::Stops) {
+            self.params.stops
         } else {
             self.params.relief
         })
@@ -718,6 +796,13 @@ impl Model for Damper {
     fn set_boolean(&mut self, v: &Variable, x: bool) {
         if is(v, Vr::ReliefSplit) {
             self.params.relief_split = x;
+        } else if is(v, Vr::Stops) {
+            self.params.stops = x;
+            if !x {
+                // No contact without stops (the discrete state stays consistent).
+                self.stop = 0;
+                self.reported_stop = 0;
+            }
         } else {
             self.params.relief = x;
         }
@@ -732,14 +817,15 @@ impl Model for Damper {
         let d = self.derived()?;
         let (s, v) = (self.s_rel, self.v_rel);
         let at = if d.plain {
-            self.hot_at(&d, s, v)
+            self.hot_at(&d, s, v).map(|(h, valve)| (h, valve, 0))
         } else {
             self.hot_extended(&d, s, v)
         };
         match at {
-            Ok((h, valve)) => {
+            Ok((h, valve, stop)) => {
                 self.hot = Some(h);
                 self.valve = valve;
+                self.stop = stop;
                 Ok(())
             }
             Err(why) => Err(self.refused(&d, why, s, v)),
@@ -828,12 +914,35 @@ impl Model for Damper {
                 self.valve = valve;
                 self.hot = None;
             }
+            // The end stops (D17), in the same way: a contact begins at s_rel >= s_rebound_stop
+            // (s_rel <= -s_bump_stop) and ends only at s_rebound_stop*(1 - HYSTERESIS).
+            let p = &self.params;
+            let stop = if p.stops {
+                let s = self.s_rel;
+                let reb = if self.stop == 1 {
+                    s > p.s_rebound_stop * (1.0 - HYSTERESIS)
+                } else {
+                    s >= p.s_rebound_stop
+                };
+                let bump = if self.stop == -1 {
+                    s < -(p.s_bump_stop * (1.0 - HYSTERESIS))
+                } else {
+                    s <= -p.s_bump_stop
+                };
+                i32::from(reb) - i32::from(bump)
+            } else {
+                0
+            };
+            if stop != self.stop {
+                self.stop = stop;
+                self.hot = None;
+            }
         }
     }
 
     #[inline]
     fn has_event(&self) -> bool {
-        self.valve != self.reported_valve
+        self.valve != self.reported_valve || self.stop != self.reported_stop
     }
 
     fn describe_events(&self, time: f64) -> Vec<String> {
@@ -862,11 +971,35 @@ impl Model for Damper {
                 which(new)
             ));
         }
+        let (old, new, s) = (self.reported_stop, self.stop, self.s_rel);
+        if old != new {
+            let p = &self.params;
+            let stop = |x: i32| {
+                if x > 0 {
+                    format!("rebound stop (s_rebound_stop = {} m)", p.s_rebound_stop)
+                } else {
+                    format!("bump stop (s_bump_stop = {} m)", p.s_bump_stop)
+                }
+            };
+            if old != 0 {
+                out.push(format!(
+                    "t = {time} s: {} contact ended (s_rel = {s} m)",
+                    stop(old)
+                ));
+            }
+            if new != 0 {
+                out.push(format!(
+                    "t = {time} s: {} contact began (s_rel = {s} m)",
+                    stop(new)
+                ));
+            }
+        }
         out
     }
 
     fn acknowledge_events(&mut self) {
         self.reported_valve = self.valve;
+        self.reported_stop = self.stop;
     }
 
     fn set_input_derivative(&mut self, v: &Variable, order: i32, x: f64) {
@@ -939,10 +1072,13 @@ impl Model for Damper {
         }
         let (g, o) = self.full()?;
         let p = self.params;
+        // The end-stop force in the current contact (D17; 0 without stops).
+        let (_, dstop) = physics::stop_force(&p, self.s_rel, self.stop_now());
         let (ps, pv) = match unknown.vr {
             x if x == Vr::F as u32 || x == Vr::FRod as u32 => {
-                (g.df_gas_ds(&p), o.df_damp_dv + o.df_fric_dv)
+                (g.df_gas_ds(&p) + dstop, o.df_damp_dv + o.df_fric_dv)
             }
+            x if x == Vr::FStop as u32 => (dstop, 0.0),
             x if x == Vr::FFric as u32 => (0.0, o.df_fric_dv),
             x if x == Vr::FGas as u32 => (g.df_gas_ds(&p), 0.0),
             x if x == Vr::FDamp as u32 => (0.0, o.df_damp_dv),
@@ -1056,6 +1192,14 @@ impl Model for Damper {
         ] {
             out.extend_from_slice(&x.to_le_bytes());
         }
+        // Format 5: the end stops of D17, appended: the contact, the reported contact, the
+        // `stops` flag, the four parameters.
+        out.extend_from_slice(&self.stop.to_le_bytes());
+        out.extend_from_slice(&self.reported_stop.to_le_bytes());
+        out.push(u8::from(p.stops));
+        for x in [p.s_rebound_stop, p.s_bump_stop, p.k_stop, p.k3_stop] {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
     }
 
     fn decode(b: &[u8]) -> Result<Self, String> {
@@ -1090,11 +1234,19 @@ impl Model for Damper {
             a.copy_from_slice(&b[at..at + 8]);
             f64::from_le_bytes(a)
         };
+        // The end stops of D17, after the parameters of D16.
+        let st = |i: usize| {
+            let at = STATE_STOP_AT + 9 + 8 * i;
+            let mut a = [0u8; 8];
+            a.copy_from_slice(&b[at..at + 8]);
+            f64::from_le_bytes(a)
+        };
         let flags = b[at + 4];
         let tracking = b[at + 13];
-        if flags > 3 || tracking > 1 {
+        let stops = b[STATE_STOP_AT + 8];
+        if flags > 3 || tracking > 1 || stops > 1 {
             return Err(format!(
-                "the state holds invalid flags {flags:#x}, {tracking:#x}"
+                "the state holds invalid flags {flags:#x}, {tracking:#x}, {stops:#x}"
             ));
         }
         let params = Params {
@@ -1130,6 +1282,11 @@ impl Model for Damper {
             c_hs_compression: e(3),
             f_friction: e(4),
             v_friction: e(5),
+            stops: stops == 1,
+            s_rebound_stop: st(0),
+            s_bump_stop: st(1),
+            k_stop: st(2),
+            k3_stop: st(3),
         };
         let d = Damper {
             params,
@@ -1141,6 +1298,8 @@ impl Model for Damper {
             energy: f(20),
             valve: i32_at(at + 5),
             reported_valve: i32_at(at + 9),
+            stop: i32_at(STATE_STOP_AT),
+            reported_stop: i32_at(STATE_STOP_AT + 4),
             tracking: tracking == 1,
             derived: None,
             hot: None,

@@ -54,6 +54,16 @@ pub struct Params {
     /// Seal friction f_fric = F_friction·tanh(ż/v_friction), N and m/s (D16). F_friction = 0: off.
     pub f_friction: f64,
     pub v_friction: f64,
+    /// End stops (docs/model.md D17): with δ = s_rel − s_rebound_stop > 0 the rebound stop adds
+    /// f_stop = k_stop·δ + k3_stop·δ³, with δ = −s_rel − s_bump_stop > 0 the bump stop adds
+    /// −(k_stop·δ + k3_stop·δ³). false: off.
+    pub stops: bool,
+    /// Free travel from static equilibrium to the rebound / bump stop, m (> 0).
+    pub s_rebound_stop: f64,
+    pub s_bump_stop: f64,
+    /// Linear and cubic stiffness of the stops, N/m and N/m³.
+    pub k_stop: f64,
+    pub k3_stop: f64,
 }
 
 /// `relief_setting`: (p12)_o = ν·k·X_i/α per direction, eq. (15) (the default).
@@ -105,6 +115,11 @@ impl Params {
         c_hs_compression: 0.0,
         f_friction: 0.0,
         v_friction: 0.01,
+        stops: false,
+        s_rebound_stop: 0.1,
+        s_bump_stop: 0.1,
+        k_stop: 1.0e5,
+        k3_stop: 1.0e7,
     };
 
     /// No term beyond the paper's (and D15's) is on: the FMU computes exactly the paper's
@@ -115,6 +130,7 @@ impl Params {
             && self.c_hs_rebound == 0.0
             && self.c_hs_compression == 0.0
             && self.f_friction == 0.0
+            && !self.stops
     }
 }
 
@@ -379,6 +395,30 @@ pub fn friction(p: &Params, v: f64) -> (f64, f64) {
     (
         p.f_friction * t,
         p.f_friction / p.v_friction * (1.0 - t * t),
+    )
+}
+
+/// The end-stop contact at displacement `s` (D17): +1 on the rebound stop (s ≥ s_rebound_stop),
+/// −1 on the bump stop (s ≤ −s_bump_stop), 0 free or without stops. Both free travels are > 0,
+/// so at most one contact holds.
+pub fn stop_at(p: &Params, s: f64) -> i32 {
+    if !p.stops {
+        return 0;
+    }
+    i32::from(s >= p.s_rebound_stop) - i32::from(s <= -p.s_bump_stop)
+}
+
+/// The end-stop force f_stop and ∂f_stop/∂s in contact position `stop` (D17): the formula of that
+/// contact, so that it is smooth in s between Model Exchange events (0 free or without stops).
+pub fn stop_force(p: &Params, s: f64, stop: i32) -> (f64, f64) {
+    let (delta, sign) = match (p.stops, stop) {
+        (true, 1) => (s - p.s_rebound_stop, 1.0),
+        (true, -1) => (-s - p.s_bump_stop, -1.0),
+        _ => return (0.0, 0.0),
+    };
+    (
+        sign * (p.k_stop * delta + p.k3_stop * delta * delta * delta),
+        p.k_stop + 3.0 * p.k3_stop * delta * delta,
     )
 }
 
@@ -1712,5 +1752,78 @@ mod tests {
             Derived::new(&vf).dirs,
             Derived::new(&Params::default()).dirs
         );
+    }
+
+    // ---- end stops (D17) ---------------------------------------------------------------------
+
+    fn with_stops() -> Params {
+        Params {
+            stops: true,
+            s_rebound_stop: 0.07,
+            s_bump_stop: 0.05,
+            k_stop: 2.0e5,
+            k3_stop: 3.0e8,
+            ..Params::DEFAULT
+        }
+    }
+
+    #[test]
+    fn stop_forces_match_the_formulas_written_out() {
+        let p = with_stops();
+        // (s, contact, force) by hand: δ = s − 0.07 in rebound, δ = −s − 0.05 in bump.
+        for (s, want_stop, want) in [
+            (0.0, 0, 0.0),
+            (0.069, 0, 0.0),
+            (-0.049, 0, 0.0),
+            (0.07, 1, 0.0),
+            (0.08, 1, 2.0e5 * 0.01 + 3.0e8 * 1e-6),
+            (0.1, 1, 2.0e5 * 0.03 + 3.0e8 * 2.7e-5),
+            (-0.05, -1, 0.0),
+            (-0.06, -1, -(2.0e5 * 0.01 + 3.0e8 * 1e-6)),
+            (-0.09, -1, -(2.0e5 * 0.04 + 3.0e8 * 6.4e-5)),
+        ] {
+            let stop = stop_at(&p, s);
+            assert_eq!(stop, want_stop, "s = {s}");
+            let (f, _) = stop_force(&p, s, stop);
+            assert!(
+                (f - want).abs() <= 1e-12 * want.abs().max(1.0),
+                "s = {s}: {f} vs {want}"
+            );
+        }
+        // Off: no contact and no force anywhere, whatever the discrete state says.
+        let off = Params { stops: false, ..p };
+        for s in [-0.3, -0.06, 0.0, 0.08, 0.5] {
+            assert_eq!(stop_at(&off, s), 0);
+            assert_eq!(stop_force(&off, s, 1), (0.0, 0.0));
+            assert_eq!(stop_force(&off, s, -1), (0.0, 0.0));
+        }
+        assert!(Params::DEFAULT.plain() && !p.plain());
+    }
+
+    #[test]
+    fn stop_derivatives_match_central_differences_and_branches_extend() {
+        let p = with_stops();
+        for (s, stop) in [
+            (0.08, 1),
+            (0.2, 1),
+            (0.065, 1),
+            (-0.06, -1),
+            (-0.3, -1),
+            (-0.04, -1),
+        ] {
+            let h = 1e-7;
+            let num = (stop_force(&p, s + h, stop).0 - stop_force(&p, s - h, stop).0) / (2.0 * h);
+            let (_, an) = stop_force(&p, s, stop);
+            assert!((an - num).abs() <= 1e-6 * an, "s = {s}: {an} vs {num}");
+            // k_stop + 3·k3_stop·δ², written out.
+            let d = if stop > 0 { s - 0.07 } else { -s - 0.05 };
+            let want = 2.0e5 + 9.0e8 * d * d;
+            assert!((an - want).abs() <= 1e-12 * want);
+        }
+        // Continuous at the contacts, with the slope k_stop there.
+        for (s, stop) in [(0.07, 1), (-0.05, -1)] {
+            assert_eq!(stop_force(&p, s, stop).0.abs(), 0.0);
+            assert_eq!(stop_force(&p, s, stop).1, 2.0e5);
+        }
     }
 }

@@ -25,6 +25,7 @@ pub enum Vr {
     Energy = 19,
     FRod = 20,
     FFric = 21,
+    FStop = 22,
     Rho = 100,
     Cd1 = 101,
     Cd2 = 102,
@@ -57,6 +58,11 @@ pub enum Vr {
     ChsCompression = 133,
     FFriction = 134,
     VFriction = 135,
+    Stops = 140,
+    SReboundStop = 141,
+    SBumpStop = 142,
+    KStop = 143,
+    K3Stop = 144,
     Lambda = 200,
     Alpha = 201,
     P12Limit = 202,
@@ -163,7 +169,7 @@ const V: u32 = VRel as u32;
 pub const VARIABLES: &[Variable] = &[
     input(SRel, "s_rel", "m", "Relative displacement z = x - x1 (sprung minus unsprung); extension > 0"),
     input(VRel, "v_rel", "m/s", "Relative velocity dz/dt; extension > 0"),
-    output(F, "f", "N", &[S, V], "Total damper force f_D = f_gas + f_damp, eq. (6) (+ f_fric with seal friction, D16), measured from static equilibrium (the static gas preload p0*A_R is not included, docs/model.md D11); acts as -f on the sprung mass, +f on the unsprung mass"),
+    output(F, "f", "N", &[S, V], "Total damper force f_D = f_gas + f_damp, eq. (6) (+ f_fric with seal friction, D16, + f_stop with end stops, D17), measured from static equilibrium (the static gas preload p0*A_R is not included, docs/model.md D11); acts as -f on the sprung mass, +f on the unsprung mass"),
     output(FGas, "f_gas", "N", &[S], "Gas-spring force f_a = -p30*A_R, eqs. (5), (7); 0 at s_rel = 0"),
     output(FDamp, "f_damp", "N", &[V], "Damping force f_d = alpha*p12, eq. (8), limited by the relief valves, eq. (11)"),
     output(P12, "p12", "Pa", &[V], "Pressure differential across the piston after relief limiting, eqs. (3), (11)"),
@@ -195,6 +201,7 @@ pub const VARIABLES: &[Variable] = &[
     },
     output(FRod, "f_rod", "N", &[S, V], "Absolute rod force f - f_preload, the static gas preload included (in the sign convention of f: acts as -f_rod on the sprung mass)"),
     output(FFric, "f_fric", "N", &[V], "Seal friction F_friction*tanh(v_rel/v_friction), part of f and of lossPower (docs/model.md D16); 0 with F_friction = 0 (the default)"),
+    output(FStop, "f_stop", "N", &[S], "End-stop force k_stop*delta + k3_stop*delta^3 on the rebound stop (delta = s_rel - s_rebound_stop > 0), -(k_stop*delta + k3_stop*delta^3) on the bump stop (delta = -s_rel - s_bump_stop > 0), part of f, not of lossPower (docs/model.md D17); 0 with stops = false (the default)"),
     param(Rho, "rho", "kg/m3", D.rho, Range::Positive, "Density of the hydraulic fluid (> 0; the declared min 0 is excluded)"),
     param(Cd1, "Cd1", "1", D.cd1, Range::UnitInterval, "Discharge coefficient of the piston orifices, in (0, 1] (the declared min 0 is excluded)"),
     param(Cd2, "Cd2", "1", D.cd2, Range::UnitInterval, "Discharge coefficient of the cylinder (foot) orifice, in (0, 1] (the declared min 0 is excluded)"),
@@ -293,6 +300,23 @@ pub const VARIABLES: &[Variable] = &[
     param(ChsCompression, "c_hs_compression", "N.s/m", D.c_hs_compression, Range::AtLeast(0.0), "Blow-off slope in compression, as c_hs_rebound (>= 0, at most the closed-valve slope at the opening; 0 = off, the default)"),
     param(FFriction, "F_friction", "N", D.f_friction, Range::AtLeast(0.0), "Seal friction force: f_fric = F_friction*tanh(v_rel/v_friction), part of f and of lossPower (docs/model.md D16) (>= 0; 0 = off, the default)"),
     param(VFriction, "v_friction", "m/s", D.v_friction, Range::Positive, "Velocity scale of the seal friction's tanh (> 0; the declared min 0 is excluded)"),
+    Variable {
+        vr: Stops as u32,
+        name: "stops",
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        ty: Type::Boolean,
+        unit: None,
+        start: Some(Start::Boolean(D.stops)),
+        range: Range::Finite,
+        depends_on: &[],
+        derivative_of: None,
+        description: "End stops (docs/model.md D17): true adds f_stop where s_rel passes the free travel s_rebound_stop (extension) or s_bump_stop (compression) (contacts are state events in Model Exchange); false (the default): none",
+    },
+    param(SReboundStop, "s_rebound_stop", "m", D.s_rebound_stop, Range::Positive, "Free travel from static equilibrium to the rebound stop: contact at s_rel >= s_rebound_stop (> 0; the declared min 0 is excluded)"),
+    param(SBumpStop, "s_bump_stop", "m", D.s_bump_stop, Range::Positive, "Free travel from static equilibrium to the bump stop: contact at s_rel <= -s_bump_stop (> 0; the declared min 0 is excluded)"),
+    param(KStop, "k_stop", "N/m", D.k_stop, Range::AtLeast(0.0), "Linear stiffness of the end stops (>= 0)"),
+    param(K3Stop, "k3_stop", "N/m3", D.k3_stop, Range::AtLeast(0.0), "Cubic stiffness of the end stops (>= 0)"),
     calculated(Lambda, "lambda", "1", "Ratio p32/p12 = (Cd1/Cd2)^2*(n*a1/a2)^2*(A_R/A_P)^2, eq. (10), in rebound (a1, a2 times their rebound scales)"),
     calculated(Alpha, "alpha", "m2", "Effective area A_P + lambda*A_R, eq. (9), in rebound"),
     Variable {
@@ -356,6 +380,12 @@ pub const UNITS: &[Unit] = &[
         name: "N/m",
         kg: 1,
         m: 0,
+        s: -2,
+    },
+    Unit {
+        name: "N/m3",
+        kg: 1,
+        m: -2,
         s: -2,
     },
     Unit {
@@ -428,8 +458,9 @@ pub const MAX_INPUT_DERIVATIVE_ORDER: i32 = 2;
 /// Nominal value of the continuous state `energy` (J).
 pub const ENERGY_NOMINAL: f64 = 10.0;
 
-/// The two event indicators as variables (FMI 3.0 references them by value reference; FMI 2.0
-/// does not list them). Value references 300 and 301 are outside the table.
+/// The four event indicators as variables (FMI 3.0 references them by value reference; FMI 2.0
+/// does not list them): the two relief valves, the two end stops (D17). Value references 300 to
+/// 303 are outside the table.
 pub const INDICATORS: &[crate::model::table::Indicator] = &[
     crate::model::table::Indicator {
         vr: 300,
@@ -445,6 +476,20 @@ pub const INDICATORS: &[crate::model::table::Indicator] = &[
         depends_on: &[Vr::VRel as u32],
         description: "Event indicator v_rel + v_open: crosses zero where the compression relief valve opens or closes (constant 1 without relief valves)",
     },
+    crate::model::table::Indicator {
+        vr: 302,
+        name: "z_reboundStop",
+        unit: Some("m"),
+        depends_on: &[Vr::SRel as u32],
+        description: "Event indicator s_rel - s_rebound_stop: crosses zero where the rebound stop contact begins or ends (constant 1 without end stops, docs/model.md D17)",
+    },
+    crate::model::table::Indicator {
+        vr: 303,
+        name: "z_bumpStop",
+        unit: Some("m"),
+        depends_on: &[Vr::SRel as u32],
+        description: "Event indicator s_rel + s_bump_stop: crosses zero where the bump stop contact begins or ends (constant 1 without end stops, docs/model.md D17)",
+    },
 ];
 
 /// Everything static about the damper model.
@@ -458,7 +503,7 @@ pub static INFO: ModelInfo = ModelInfo {
     log_categories: MODEL_LOG_CATEGORIES,
     default_experiment: DEFAULT_EXPERIMENT,
     states: &[(Vr::Energy as u32, ENERGY_NOMINAL)],
-    event_indicators: 2,
+    event_indicators: 4,
     indicators: INDICATORS,
     max_output_derivative_order: MAX_DERIVATIVE_ORDER,
     max_input_derivative_order: MAX_INPUT_DERIVATIVE_ORDER,
