@@ -1672,8 +1672,9 @@ impl Harness {
         // Format version 2 (fmi2/state.rs, Damper::encode): 0 magic, 8 version, 12 guid,
         // 50 kind, 51 mode, 52 time, 60 stop flag, 61 stop time, HEADER = 69: 14 parameter
         // reals, 7 model reals (s_rel, v_rel, ds, dv, energy), n, flags (relief | split << 1),
-        // valve, reported valve, tracking, 8 per-direction parameter reals, reliefSetting;
-        // then the checksum.
+        // valve, reported valve, tracking, 8 per-direction parameter reals, reliefSetting,
+        // 6 reals of docs/model.md D16, the end stops of D17 (contact, reported contact, the
+        // `stops` flag, 4 reals); then the checksum.
         const H: usize = state::HEADER;
         const MODEL: usize = H + 14 * 8;
         const N: usize = MODEL + 7 * 8;
@@ -1683,7 +1684,9 @@ impl Harness {
         const TRACKING: usize = REPORTED + 4;
         const DIR: usize = TRACKING + 1;
         const SETTING: usize = DIR + 8 * 8;
-        const _: () = assert!(SETTING + 4 + 8 == SIZE);
+        const EXT: usize = SETTING + 4;
+        const STOPS: usize = EXT + 6 * 8;
+        const _: () = assert!(STOPS + 4 + 4 + 1 + 4 * 8 + 8 == SIZE);
         match sel % 8 {
             0 => b[51] = inp.u8() % 11,
             1 => {
