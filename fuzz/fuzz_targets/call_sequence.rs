@@ -171,6 +171,7 @@ const REALS: &[f64] = &[
 const VRS: &[u32] = &[
     1,
     2,
+    3,
     10,
     11,
     12,
@@ -1674,7 +1675,7 @@ impl Harness {
         // reals, 7 model reals (s_rel, v_rel, ds, dv, energy), n, flags (relief | split << 1),
         // valve, reported valve, tracking, 8 per-direction parameter reals, reliefSetting,
         // 6 reals of docs/model.md D16, the end stops of D17 (contact, reported contact, the
-        // `stops` flag, 4 reals); then the checksum.
+        // `stops` flag, 4 reals), the control input u_orifice of D18; then the checksum.
         const H: usize = state::HEADER;
         const MODEL: usize = H + 14 * 8;
         const N: usize = MODEL + 7 * 8;
@@ -1686,7 +1687,8 @@ impl Harness {
         const SETTING: usize = DIR + 8 * 8;
         const EXT: usize = SETTING + 4;
         const STOPS: usize = EXT + 6 * 8;
-        const _: () = assert!(STOPS + 4 + 4 + 1 + 4 * 8 + 8 == SIZE);
+        const U: usize = STOPS + 4 + 4 + 1 + 4 * 8;
+        const _: () = assert!(U + 8 + 8 == SIZE);
         match sel % 8 {
             0 => b[51] = inp.u8() % 11,
             1 => {

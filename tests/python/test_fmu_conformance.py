@@ -29,6 +29,7 @@ import fmu_ctypes as fc
 INTERFACE = {
     "s_rel": (1, "input", "continuous", "Real"),
     "v_rel": (2, "input", "continuous", "Real"),
+    "u_orifice": (3, "input", "continuous", "Real"),
     "f": (10, "output", "continuous", "Real"),
     "f_gas": (11, "output", "continuous", "Real"),
     "f_damp": (12, "output", "continuous", "Real"),
@@ -283,7 +284,8 @@ def test_model_description_declares_the_documented_interface(hd_model_descriptio
             assert float(declared) == value, (name, declared, value)
     for v in md.modelVariables:
         if v.causality == "input":
-            assert float(v.start) == 0.0
+            # the control input u_orifice starts at the passive damper (docs/model.md D18)
+            assert float(v.start) == (1.0 if v.name == "u_orifice" else 0.0), v.name
         if v.causality in ("output", "calculatedParameter") and v.name != "energy":
             assert v.start is None, f"{v.name} has causality {v.causality} and must not declare a start"
         if v.name == "energy":
@@ -310,6 +312,7 @@ RANGES = {
     "v_friction": (0.0, None, True), "s_rebound_stop": (0.0, None, True),
     "s_bump_stop": (0.0, None, True), "k_stop": (0.0, None, False),
     "k3_stop": (0.0, None, False),
+    "u_orifice": (0.05, 2.0, False),
 }
 
 
@@ -323,7 +326,7 @@ def test_min_and_max_are_declared_and_equal_the_ranges(hd_model_description):
             if excluded:
                 assert "excluded" in v.description, f"{name}: exclusive min not explained"
         else:
-            # inputs, outputs, Booleans and calculated parameters are unbounded
+            # the other inputs, outputs, Booleans and calculated parameters are unbounded
             assert v.min is None and v.max is None, (name, v.min, v.max)
 
 
@@ -462,7 +465,7 @@ GETTERS = {"Real": "get_real", "Integer": "get_integer", "Boolean": "get_boolean
 def other_value(v):
     """A valid value different from the start, for each settable variable."""
     if v.causality == "input":
-        return {"s_rel": 0.0375, "v_rel": -0.0123}[v.name]
+        return {"s_rel": 0.0375, "v_rel": -0.0123, "u_orifice": 0.7}[v.name]
     if v.type == "Boolean":
         return not PAPER[v.name]
     value = CUSTOM[v.name] if v.name in CUSTOM else CUSTOM_PER_DIRECTION[v.name]
@@ -627,7 +630,7 @@ def test_every_variable_is_readable_after_initialization(new_slave, hd_model_des
             if v.causality == "parameter":
                 assert x == PAPER[v.name], (v.name, x)
             if v.causality == "input":
-                assert x == 0.0
+                assert x == (1.0 if v.name == "u_orifice" else 0.0), v.name
             if v.causality == "output" and v.name == "f_rod":
                 # the static gas preload p0*A_R alone, pushing the rod out (docs/model.md D11)
                 assert x == -PAPER["p0"] * PAPER["A_R"], x
@@ -734,7 +737,7 @@ def test_the_documentation_contains_the_model_and_cites_the_paper(hd_fmu_path):
     assert "Analysis of a Modified Passive Hydraulic Damper with Variable Damping Characteristics" in html
     model_md = (pathlib.Path(__file__).resolve().parents[2] / "docs" / "model.md").read_text()
     decisions = [line.split("—")[0].strip("* ") for line in model_md.splitlines() if line.startswith("**D") and " — " in line]
-    assert len(decisions) == 17
+    assert len(decisions) == 18
     for d in decisions:
         assert f"<strong>{d} —" in html, d
     assert "shared/paper" not in html

@@ -193,7 +193,7 @@ def test_null_pointers_to_fmu_state_functions(new_slave, hd_lib):
 
 # ---- unknown value references, wrong types -----------------------------------------------------
 
-UNKNOWN_VRS = [0, 3, 9, 23, 99, 117, 129, 136, 139, 145, 199, 204, 0xDEAE, 2**31, 2**32 - 1]
+UNKNOWN_VRS = [0, 4, 9, 23, 99, 117, 129, 136, 139, 145, 199, 204, 0xDEAE, 2**31, 2**32 - 1]
 
 
 @pytest.mark.parametrize("ty", ["Real", "Integer", "Boolean", "String"])

@@ -370,12 +370,13 @@ impl Model for QuarterCar {
         self.t = t;
     }
 
-    fn set_input_derivative(&mut self, v: &Variable, _order: i32, x: f64) {
+    fn set_input_derivative(&mut self, v: &Variable, _order: i32, x: f64) -> Result<(), String> {
         if is(v, Vr::F) {
             self.df = x;
         } else {
             self.dxi = x;
         }
+        Ok(())
     }
 
     fn step(&mut self, h: f64) -> Result<(), String> {

@@ -1151,7 +1151,8 @@ impl<M: Model> Instance<M> {
                         v.name
                     )));
                 }
-                c.set_input_derivative(v, order, x);
+                c.set_input_derivative(v, order, x)
+                    .map_err(Failure::error)?;
             }
             me.model = c;
             Ok(Status::Ok)

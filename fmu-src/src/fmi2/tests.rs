@@ -747,3 +747,106 @@ fn each_directions_calculated_parameters_are_its_own() {
         assert!(rel(got, want) < 1e-12, "{vr:?}: {got} vs {want}");
     }
 }
+
+// ---- the control input u_orifice (docs/model.md D18) --------------------------------------------
+
+#[test]
+fn u_orifice_scales_the_orifice_area_through_the_layer() {
+    // Closed valve at u: f_damp = alpha_u c_u v|v| with c_u = c/u^2, lambda_u = lambda u^2,
+    // written out from eqs. (3), (9), (10) with the area a1 u.
+    let (mut i, _) = ready();
+    let (_, c, _, _) = paper();
+    let (ap, ar) = (2.513e-3, 3.1416e-4);
+    let u: f64 = 0.5;
+    assert_eq!(get(&mut i, Vr::UOrifice), 1.0, "start value");
+    assert_eq!(i.set_real(&[1, 2, 3], &[0.0, -0.004, u]), Status::Ok);
+    let lambda = 4.0 * (ar / ap) * (ar / ap) * u * u;
+    let exact = (ap + lambda * ar) * c / (u * u) * -0.004 * 0.004;
+    assert!(rel(get(&mut i, Vr::FDamp), exact) < 1e-12);
+    // The calculated parameters stay those of the passive orifice (u = 1).
+    let d = Derived::new(&Params::default());
+    assert_eq!(get(&mut i, Vr::Lambda).to_bits(), d.lambda.to_bits());
+    // d f_damp/du against a central difference through the layer.
+    let mut out = [f64::NAN];
+    assert_eq!(
+        i.get_directional_derivative(&[Vr::FDamp as u32], &[3], &[1.0], &mut out),
+        Status::Ok
+    );
+    let h = 1e-6;
+    let mut at = |x: f64| {
+        assert_eq!(i.set_real(&[3], &[x]), Status::Ok);
+        get(&mut i, Vr::FDamp)
+    };
+    let num = (at(u + h) - at(u - h)) / (2.0 * h);
+    assert!(rel(out[0], num) < 1e-6, "{} vs {num}", out[0]);
+}
+
+#[test]
+fn u_orifice_is_checked_refuses_derivatives_and_is_in_the_fmu_state() {
+    let (mut i, log) = ready();
+    assert_eq!(i.set_real(&[3], &[3.0]), Status::Error);
+    let m = log.last();
+    assert!(
+        m.contains("u_orifice = 3") && m.contains("[0.05, 2]") && m.contains("fmi2SetReal"),
+        "{m}"
+    );
+    let (mut i, log) = ready();
+    assert_eq!(i.set_real(&[3], &[0.8]), Status::Ok);
+    // A zero derivative says "held"; any other is refused with the variable and the value.
+    assert_eq!(i.set_real_input_derivatives(&[3], &[1], &[0.0]), Status::Ok);
+    assert_eq!(
+        i.set_real_input_derivatives(&[3], &[1], &[0.5]),
+        Status::Error
+    );
+    let m = log.last();
+    assert!(
+        m.contains("u_orifice") && m.contains("0.5") && m.contains("allowed value 0"),
+        "{m}"
+    );
+    // The zero derivative is not stored as one of v_rel: a step keeps the outputs (held).
+    let (mut i, _) = ready();
+    assert_eq!(i.set_real(&[1, 2, 3], &[0.01, 0.3, 0.8]), Status::Ok);
+    assert_eq!(i.set_real_input_derivatives(&[3], &[1], &[0.0]), Status::Ok);
+    let f = get(&mut i, Vr::F);
+    let h = i.get_fmu_state(None).unwrap();
+    assert_eq!(i.do_step(0.0, 0.01), Status::Ok);
+    assert_eq!(get(&mut i, Vr::F).to_bits(), f.to_bits());
+    assert_eq!(get(&mut i, Vr::VRel), 0.3);
+    let e1 = get(&mut i, Vr::Energy);
+    assert_eq!(i.set_real(&[3], &[1.0]), Status::Ok);
+    assert_eq!(i.set_fmu_state(h), Status::Ok);
+    assert_eq!(get(&mut i, Vr::UOrifice), 0.8, "u_orifice restored");
+    assert_eq!(i.do_step(0.0, 0.01), Status::Ok);
+    assert_eq!(get(&mut i, Vr::Energy).to_bits(), e1.to_bits());
+}
+
+#[test]
+fn a_blow_off_slope_above_its_bound_at_u_orifice_is_an_input_error() {
+    // Without c_ls the bound is A_P*sqrt(4*c*p_o) (split form); c*p_o falls with u (c ~ 1/u^2,
+    // p_o ~ 1/alpha), so 0.7 of the bound at u = 1 is allowed there and refused at u = 2.
+    let (mut i, log) = new(Kind::CoSimulation);
+    let d = Derived::new(&Params::default());
+    let bound1 = 2.513e-3 * 2.0 * (d.c_p12 * d.p12_limit).sqrt();
+    let c_hs = 0.7 * bound1;
+    assert_eq!(i.set_real(&[Vr::ChsRebound as u32], &[c_hs]), Status::Ok);
+    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    assert_eq!(i.set_real(&[3], &[2.0]), Status::Error);
+    let m = log.last();
+    assert!(
+        m.contains("input u_orifice = 2.0")
+            && m.contains("c_hs_rebound")
+            && m.contains("allowed range of u_orifice"),
+        "{m}"
+    );
+    // Nothing changed: u_orifice is still 1.
+    assert_eq!(get(&mut i, Vr::UOrifice), 1.0);
+    // Where the bound is higher (u < 1) the same slope is accepted.
+    assert_eq!(i.reset(), Status::Ok);
+    assert_eq!(i.set_real(&[Vr::ChsRebound as u32], &[c_hs]), Status::Ok);
+    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    assert_eq!(i.set_real(&[3], &[0.9]), Status::Ok);
+}

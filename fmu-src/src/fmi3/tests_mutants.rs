@@ -212,23 +212,25 @@ fn get_float64_reads_the_event_indicators_as_variables() {
 /// s_rel (1) and v_rel (2), from the paper: f = f_gas(s_rel) + f_damp(v_rel) (6); f_gas and p30
 /// from the gas column (5), (7); f_damp, p12, p32 from the orifices (3), (4), (8) and the
 /// valves (11), beta (12), lossPower = f_damp*v_rel, the valve position and both event
-/// indicators from v_rel alone; f_rod = f - p0*A_R. `energy`, the continuous state itself,
-/// depends on no input but on that state (the knowns of an output are the inputs, the
-/// continuous states and time).
+/// indicators from v_rel alone; f_rod = f - p0*A_R. The control input u_orifice (3, docs/model.md
+/// D18) scales the piston orifice area a1: whatever depends on the orifices (eqs. 3, 4, 8-11,
+/// and the valves' indicators through v_open) depends on it too. `energy`, the continuous
+/// state itself, depends on no input but on that state (the knowns of an output are the
+/// inputs, the continuous states and time).
 const DEPENDENCIES: &[(u32, &[u32])] = &[
     (Vr::Energy as u32, &[Vr::Energy as u32]),
-    (Vr::F as u32, &[1, 2]),
+    (Vr::F as u32, &[1, 2, 3]),
     (Vr::FGas as u32, &[1]),
-    (Vr::FDamp as u32, &[2]),
-    (Vr::P12 as u32, &[2]),
-    (Vr::P32 as u32, &[2]),
+    (Vr::FDamp as u32, &[2, 3]),
+    (Vr::P12 as u32, &[2, 3]),
+    (Vr::P32 as u32, &[2, 3]),
     (Vr::P30 as u32, &[1]),
-    (Vr::Beta as u32, &[2]),
-    (Vr::Valve as u32, &[2]),
-    (Vr::LossPower as u32, &[2]),
-    (Vr::FRod as u32, &[1, 2]),
-    (300, &[2]),
-    (301, &[2]),
+    (Vr::Beta as u32, &[2, 3]),
+    (Vr::Valve as u32, &[2, 3]),
+    (Vr::LossPower as u32, &[2, 3]),
+    (Vr::FRod as u32, &[1, 2, 3]),
+    (300, &[2, 3]),
+    (301, &[2, 3]),
 ];
 
 /// FMI 3.0, 2.2.10: fmi3GetNumberOfVariableDependencies gives the number of dependencies of a
@@ -259,6 +261,7 @@ fn variable_dependencies_follow_the_papers_equations() {
         for vr in [
             1,
             2,
+            3,
             Vr::Rho as u32,
             Vr::Relief as u32,
             Vr::Alpha as u32,
@@ -270,7 +273,7 @@ fn variable_dependencies_follow_the_papers_equations() {
         }
         // Both functions stay allowed after an fmi3Error (section 2.3.1: in every state).
         assert_eq!(i.mode(), Mode::Error);
-        assert_eq!(i.number_of_dependencies(Vr::F as u32), Ok(2));
+        assert_eq!(i.number_of_dependencies(Vr::F as u32), Ok(3));
     }
 }
 

@@ -89,8 +89,10 @@ pub trait Model: Copy + core::fmt::Debug + Send + 'static {
 
     // ---- Co-Simulation ---------------------------------------------------------------------------
 
-    /// Stores the derivative of `order` (1..=max_input_derivative_order) of input `v`.
-    fn set_input_derivative(&mut self, v: &Variable, order: i32, x: f64);
+    /// Stores the derivative of `order` (1..=max_input_derivative_order) of input `v`, or
+    /// refuses it (an input the model holds constant over a step): the message names the
+    /// variable, the value and what is allowed; the layer adds the function.
+    fn set_input_derivative(&mut self, v: &Variable, order: i32, x: f64) -> Result<(), String>;
     /// Advances the continuous states over `h` with the inputs held or following their derivatives.
     fn step(&mut self, h: f64) -> Result<(), String>;
     /// The cheap case of [`Model::step`], for the FMI layer's hot path: steps and returns `true`

@@ -164,7 +164,9 @@ fn real_param_mut(p: &mut Params, vr: u32) -> Option<&mut f64> {
     })
 }
 
-/// The checks that involve several parameters, and the derived values.
+/// The checks that involve several parameters, and the derived values (at the current control
+/// input u_orifice, D18). The messages are made only on failure: a change of u_orifice runs
+/// these checks again and allocates nothing when they pass.
 pub fn check_cross(p: &Params) -> Result<Derived, String> {
     if p.a_r >= p.a_p {
         return Err(format!(
@@ -173,13 +175,20 @@ pub fn check_cross(p: &Params) -> Result<Derived, String> {
         ));
     }
     let d = Derived::new(p);
-    let mk_from = format!("m = {} kg, k = {} N/m", p.m, p.k);
     if !(d.two_sqrt_mk.is_finite() && d.two_sqrt_mk > 0.0) {
         return Err(format!(
-            "the parameters {mk_from} give 2*sqrt(m*k) = {}, which must be finite and > 0 (it under- or overflows); choose parameters of physical magnitude",
-            d.two_sqrt_mk
+            "the parameters m = {} kg, k = {} N/m give 2*sqrt(m*k) = {}, which must be finite and > 0 (it under- or overflows); choose parameters of physical magnitude",
+            p.m, p.k, d.two_sqrt_mk
         ));
     }
+    // The control input, named in the messages only when it is not the passive 1.
+    let u_text = || {
+        if p.u_orifice == 1.0 {
+            String::new()
+        } else {
+            format!(", input u_orifice = {:?}", p.u_orifice)
+        }
+    };
     for (dir, name, a1s, a2s, p_set, f_set) in [
         (
             &d.dirs[physics::REBOUND],
@@ -198,15 +207,19 @@ pub fn check_cross(p: &Params) -> Result<Derived, String> {
             p.f_relief_compression,
         ),
     ] {
-        let lambda_from = format!(
-            "Cd1 = {}, Cd2 = {}, n = {}, a1 = {} m2, a2 = {} m2, a1_scale_{name} = {a1s:?}, a2_scale_{name} = {a2s:?}, A_R = {} m2, A_P = {} m2",
-            p.cd1, p.cd2, p.n, p.a1, p.a2, p.a_r, p.a_p
-        );
-        let c_from = format!(
-            "rho = {} kg/m3, n = {}, Cd1 = {}, A_P = {} m2, a1 = {} m2, a1_scale_{name} = {a1s:?}",
-            p.rho, p.n, p.cd1, p.a_p, p.a1
-        );
-        let limit_from = match p.relief_setting {
+        let lambda_from = || {
+            format!(
+                "Cd1 = {}, Cd2 = {}, n = {}, a1 = {} m2, a2 = {} m2, a1_scale_{name} = {a1s:?}, a2_scale_{name} = {a2s:?}, A_R = {} m2, A_P = {} m2{}",
+                p.cd1, p.cd2, p.n, p.a1, p.a2, p.a_r, p.a_p, u_text()
+            )
+        };
+        let c_from = || {
+            format!(
+                "rho = {} kg/m3, n = {}, Cd1 = {}, A_P = {} m2, a1 = {} m2, a1_scale_{name} = {a1s:?}{}",
+                p.rho, p.n, p.cd1, p.a_p, p.a1, u_text()
+            )
+        };
+        let limit_from = || match p.relief_setting {
             physics::RELIEF_FROM_PRESSURE => {
                 format!("reliefSetting = 2, p_relief_{name} = {p_set:?} Pa")
             }
@@ -219,8 +232,8 @@ pub fn check_cross(p: &Params) -> Result<Derived, String> {
                 p.nu, p.k, p.x_i, dir.alpha
             ),
         };
-        let open_from = format!("{limit_from}, {c_from}");
-        for (what, x, from) in [
+        let open_from = || format!("{}, {}", limit_from(), c_from());
+        let checks: [(&str, f64, &dyn Fn() -> String); 5] = [
             ("lambda", dir.lambda, &lambda_from),
             ("alpha", dir.alpha, &lambda_from),
             ("the relief limit p12_limit", dir.p12_limit, &limit_from),
@@ -234,17 +247,21 @@ pub fn check_cross(p: &Params) -> Result<Derived, String> {
                 dir.v_open,
                 &open_from,
             ),
-        ] {
+        ];
+        for (what, x, from) in checks {
             if !(x.is_finite() && x > 0.0) {
                 return Err(format!(
-                    "the parameters {from} give {what} = {x} in {name}, which must be finite and > 0 (it under- or overflows); choose parameters of physical magnitude"
+                    "the parameters {} give {what} = {x} in {name}, which must be finite and > 0 (it under- or overflows); choose parameters of physical magnitude",
+                    from()
                 ));
             }
         }
         for (what, x) in [("q_open", dir.q_open), ("the relief force", dir.cap_open)] {
             if !x.is_finite() {
                 return Err(format!(
-                    "the parameters {limit_from}, {lambda_from} give {what} = {x} in {name}, which must be finite; choose parameters of physical magnitude"
+                    "the parameters {}, {} give {what} = {x} in {name}, which must be finite; choose parameters of physical magnitude",
+                    limit_from(),
+                    lambda_from()
                 ));
             }
         }
@@ -254,8 +271,10 @@ pub fn check_cross(p: &Params) -> Result<Derived, String> {
         ] {
             if !x.is_finite() {
                 return Err(format!(
-                    "the parameters c_ls_{name} = {:?} N*s/m, c_hs_{name} = {:?} N*s/m, {lambda_from} give {what} = {x} in {name}, which must be finite; choose parameters of physical magnitude",
-                    dir.lin_closed, dir.c_hs
+                    "the parameters c_ls_{name} = {:?} N*s/m, c_hs_{name} = {:?} N*s/m, {} give {what} = {x} in {name}, which must be finite; choose parameters of physical magnitude",
+                    dir.lin_closed,
+                    dir.c_hs,
+                    lambda_from()
                 ));
             }
         }
@@ -263,15 +282,7 @@ pub fn check_cross(p: &Params) -> Result<Derived, String> {
         // min(|p12_raw|, ...) would keep the closed branch above v_open.
         let c_hs_max = dir.c_hs_max(p);
         if p.relief && dir.c_hs > c_hs_max {
-            let form = if p.relief_split {
-                "A_P*(2*c*v_open + c_ls/alpha), reliefSplit = true"
-            } else {
-                "alpha*(2*c*v_open + c_ls/alpha), reliefSplit = false"
-            };
-            return Err(format!(
-                "parameter c_hs_{name} = {:?} N*s/m exceeds the slope of the closed-valve force at the valve opening, {form}: {c_hs_max} N*s/m (v_open = {} m/s; the valve would not relieve); allowed c_hs_{name} in [0, {c_hs_max}] for these parameters",
-                dir.c_hs, dir.v_open
-            ));
+            return Err(c_hs_error(p, dir, name, c_hs_max));
         }
     }
     let slope = p.f_friction / p.v_friction;
@@ -282,6 +293,94 @@ pub fn check_cross(p: &Params) -> Result<Derived, String> {
         ));
     }
     Ok(d)
+}
+
+/// The message for a blow-off slope above its bound (D16(d)). At u_orifice = 1 a parameter
+/// error; at another u_orifice an input error with the values of u_orifice that the parameters
+/// allow (D18): the bound depends on u through c, α and (p12)_o.
+#[cold]
+#[inline(never)]
+fn c_hs_error(p: &Params, dir: &physics::Dir, name: &str, c_hs_max: f64) -> String {
+    let form = if p.relief_split {
+        "A_P*(2*c*v_open + c_ls/alpha), reliefSplit = true"
+    } else {
+        "alpha*(2*c*v_open + c_ls/alpha), reliefSplit = false"
+    };
+    if p.u_orifice == 1.0 {
+        return format!(
+            "parameter c_hs_{name} = {:?} N*s/m exceeds the slope of the closed-valve force at the valve opening, {form}: {c_hs_max} N*s/m (v_open = {} m/s; the valve would not relieve); allowed c_hs_{name} in [0, {c_hs_max}] for these parameters",
+            dir.c_hs, dir.v_open
+        );
+    }
+    let allowed = u_orifice_allowed(p, name == "compression");
+    format!(
+        "input u_orifice = {:?} makes parameter c_hs_{name} = {:?} N*s/m exceed the slope of the closed-valve force at the valve opening, {form}: {c_hs_max} N*s/m at this u_orifice (v_open = {} m/s; the valve would not relieve; docs/model.md D16, D18); allowed range of u_orifice for these parameters: {allowed}",
+        p.u_orifice, dir.c_hs, dir.v_open
+    )
+}
+
+/// The values of u_orifice in its declared range at which the blow-off slope of one direction
+/// stays within its bound, as intervals (for the message of [`c_hs_error`]): a geometric scan
+/// of the range, each edge refined by bisection.
+#[cold]
+fn u_orifice_allowed(p: &Params, compression: bool) -> String {
+    let ok = |u: f64| {
+        let q = Params { u_orifice: u, ..*p };
+        let dir = Derived::new(&q).dirs[usize::from(compression)];
+        dir.c_hs <= dir.c_hs_max(&q)
+    };
+    let (lo, hi) = (physics::U_ORIFICE_MIN, physics::U_ORIFICE_MAX);
+    const N: usize = 400;
+    let at = |i: usize| {
+        if i == N {
+            hi
+        } else {
+            lo * (hi / lo).powf(i as f64 / N as f64)
+        }
+    };
+    let edge = |mut a: f64, mut b: f64| {
+        // ok(a) != ok(b): the point between them where ok changes.
+        let fa = ok(a);
+        for _ in 0..60 {
+            let m = 0.5 * (a + b);
+            if ok(m) == fa {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        if fa {
+            a
+        } else {
+            b
+        }
+    };
+    let mut out: Vec<String> = Vec::new();
+    let mut start = if ok(lo) { Some(lo) } else { None };
+    let mut prev = lo;
+    let mut prev_ok = start.is_some();
+    for i in 1..=N {
+        let u = at(i);
+        let now = ok(u);
+        if now != prev_ok {
+            let e = edge(prev, u);
+            if now {
+                start = Some(e);
+            } else if let Some(a) = start.take() {
+                out.push(format!("[{a}, {e}]"));
+            }
+        }
+        prev = u;
+        prev_ok = now;
+    }
+    if let Some(a) = start {
+        out.push(format!("[{a}, {hi}]"));
+    }
+    if out.is_empty() {
+        "none in its declared range [0.05, 2] (lower c_hs)".to_string()
+    } else {
+        out.join(" and ")
+    }
 }
 
 /// The largest |v_rel| whose outputs stay finite (a conservative bound, for messages).
@@ -646,6 +745,14 @@ impl Damper {
                 "the state holds non-finite model data (s_rel, v_rel, derivatives, energy) = {reals:?}"
             ));
         }
+        let u = self.params.u_orifice;
+        if !(physics::U_ORIFICE_MIN..=physics::U_ORIFICE_MAX).contains(&u) {
+            return Err(format!(
+                "the state holds the input u_orifice = {u}; allowed range [{}, {}]",
+                physics::U_ORIFICE_MIN,
+                physics::U_ORIFICE_MAX
+            ));
+        }
         for x in [self.valve, self.reported_valve] {
             if !(-1..=1).contains(&x) {
                 return Err(format!(
@@ -685,7 +792,7 @@ pub const HYSTERESIS: f64 = 1e-12;
 
 /// The Reals of the state: 14 parameters, 7 model values (s_rel, v_rel, ds, dv, energy), then
 /// (appended in format 3 of the damper's bytes) the 8 per-direction parameters.
-const STATE_REALS: usize = 14 + 7 + 8 + STATE_EXT_REALS + STATE_STOP_REALS;
+const STATE_REALS: usize = 14 + 7 + 8 + STATE_EXT_REALS + STATE_STOP_REALS + STATE_U_REALS;
 /// Where the 8 per-direction Reals start (after the flags, valves and tracking byte).
 const STATE_DIR_AT: usize = (14 + 7) * 8 + 4 + 1 + 4 + 4 + 1;
 /// The Reals of D16 (format 4): c_ls and c_hs per direction, F_friction, v_friction, appended
@@ -696,6 +803,9 @@ const STATE_EXT_AT: usize = STATE_DIR_AT + 8 * 8 + 4;
 /// (i32 each), the `stops` flag (a byte), then s_rebound_stop, s_bump_stop, k_stop, k3_stop.
 const STATE_STOP_REALS: usize = 4;
 const STATE_STOP_AT: usize = STATE_EXT_AT + 8 * STATE_EXT_REALS;
+/// The control input u_orifice of D18 (format 6), after the end stops.
+const STATE_U_REALS: usize = 1;
+const STATE_U_AT: usize = STATE_STOP_AT + 9 + 8 * STATE_STOP_REALS;
 
 impl Model for Damper {
     const INFO: &'static crate::model::table::ModelInfo = &variables::INFO;
@@ -710,12 +820,24 @@ impl Model for Damper {
         match v.causality {
             Causality::Input => Ok(if is(v, Vr::SRel) {
                 self.s_rel
+            } else if is(v, Vr::UOrifice) {
+                self.params.u_orifice
             } else {
                 self.v_rel
             }),
             Causality::Parameter => Ok(real_param(&self.params, v.vr).unwrap_or(0.0)),
             Causality::CalculatedParameter => {
                 let d = self.derived()?;
+                // At u_orifice = 1, the passive orifice (D18): a calculated parameter does not
+                // change with an input. u_orifice = 1 is the checked set itself.
+                let d = if self.params.u_orifice == 1.0 {
+                    d
+                } else {
+                    Derived::new(&Params {
+                        u_orifice: 1.0,
+                        ..self.params
+                    })
+                };
                 Ok(match v.vr {
                     x if x == Vr::Lambda as u32 => d.lambda,
                     x if x == Vr::Alpha as u32 => d.alpha,
@@ -778,6 +900,13 @@ impl Model for Damper {
         } else if is(v, Vr::VRel) {
             self.v_rel = x;
             self.invalidate_inputs();
+        } else if is(v, Vr::UOrifice) {
+            // D18: the per-direction constants depend on u_orifice; they are rebuilt (and the
+            // parameter set checked again at this u) only when it changes.
+            if x.to_bits() != self.params.u_orifice.to_bits() {
+                self.params.u_orifice = x;
+                self.invalidate_params();
+            }
         } else if let Some(slot) = real_param_mut(&mut self.params, v.vr) {
             *slot = x;
             self.invalidate_params();
@@ -1002,7 +1131,17 @@ impl Model for Damper {
         self.reported_stop = self.stop;
     }
 
-    fn set_input_derivative(&mut self, v: &Variable, order: i32, x: f64) {
+    fn set_input_derivative(&mut self, v: &Variable, order: i32, x: f64) -> Result<(), String> {
+        if is(v, Vr::UOrifice) {
+            // D18: u_orifice is held constant over a communication step (zero-order hold); a
+            // derivative of 0 says just that, any other is refused.
+            if x == 0.0 {
+                return Ok(());
+            }
+            return Err(format!(
+                "derivative of order {order} of input u_orifice, {x} 1/s^{order}, is not supported: u_orifice is held constant over a communication step (docs/model.md D18); allowed value 0 (set the new u_orifice at the next communication point)"
+            ));
+        }
         let slot = if is(v, Vr::SRel) {
             &mut self.ds
         } else {
@@ -1010,6 +1149,7 @@ impl Model for Damper {
         };
         slot[(order - 1) as usize] = x;
         self.held = self.derivatives_zero();
+        Ok(())
     }
 
     #[inline]
@@ -1072,6 +1212,20 @@ impl Model for Damper {
         }
         let (g, o) = self.full()?;
         let p = self.params;
+        if is(known, Vr::UOrifice) {
+            // D18: the chain rule through c, λ, α, (p12)_o and v_open (the valve held).
+            let d = self.derived()?;
+            let v = self.v_rel;
+            let (dp12, dp32, dfd) = physics::damping_du(&p, &d, v, self.valve);
+            return Ok(match unknown.vr {
+                x if x == Vr::F as u32 || x == Vr::FRod as u32 || x == Vr::FDamp as u32 => dfd,
+                x if x == Vr::P12 as u32 => dp12,
+                x if x == Vr::P32 as u32 => dp32,
+                x if x == Vr::Beta as u32 && v != 0.0 => dfd / (d.two_sqrt_mk * v),
+                x if x == Vr::LossPower as u32 => dfd * v,
+                _ => 0.0,
+            });
+        }
         // The end-stop force in the current contact (D17; 0 without stops).
         let (_, dstop) = physics::stop_force(&p, self.s_rel, self.stop_now());
         let (ps, pv) = match unknown.vr {
@@ -1200,6 +1354,8 @@ impl Model for Damper {
         for x in [p.s_rebound_stop, p.s_bump_stop, p.k_stop, p.k3_stop] {
             out.extend_from_slice(&x.to_le_bytes());
         }
+        // Format 6: the control input u_orifice of D18, appended.
+        out.extend_from_slice(&p.u_orifice.to_le_bytes());
     }
 
     fn decode(b: &[u8]) -> Result<Self, String> {
@@ -1287,6 +1443,11 @@ impl Model for Damper {
             s_bump_stop: st(1),
             k_stop: st(2),
             k3_stop: st(3),
+            u_orifice: {
+                let mut a = [0u8; 8];
+                a.copy_from_slice(&b[STATE_U_AT..STATE_U_AT + 8]);
+                f64::from_le_bytes(a)
+            },
         };
         let d = Damper {
             params,

@@ -64,7 +64,16 @@ pub struct Params {
     /// Linear and cubic stiffness of the stops, N/m and N/m³.
     pub k_stop: f64,
     pub k3_stop: f64,
+    /// The control input `u_orifice` (docs/model.md D18): a factor on the piston orifice area in
+    /// both directions, a1·a1_scale_d·u. An input, not a parameter, but kept here because the
+    /// per-direction constants of [`Derived`] depend on it (they are rebuilt when it changes).
+    /// 1: the passive damper (the start value).
+    pub u_orifice: f64,
 }
+
+/// The declared range of `u_orifice`, [U_ORIFICE_MIN, U_ORIFICE_MAX] (D18).
+pub const U_ORIFICE_MIN: f64 = 0.05;
+pub const U_ORIFICE_MAX: f64 = 2.0;
 
 /// `relief_setting`: (p12)_o = ν·k·X_i/α per direction, eq. (15) (the default).
 pub const RELIEF_FROM_EQ15: i32 = 1;
@@ -120,6 +129,7 @@ impl Params {
         s_bump_stop: 0.1,
         k_stop: 1.0e5,
         k3_stop: 1.0e7,
+        u_orifice: 1.0,
     };
 
     /// No term beyond the paper's (and D15's) is on: the FMU computes exactly the paper's
@@ -214,8 +224,8 @@ impl Dir {
     ) -> Dir {
         let n = f64::from(p.n);
         // a1·1.0 and a2·1.0 are a1 and a2 exactly: the symmetric defaults are bit-identical
-        // to the formulas without scales.
-        let (a1, a2) = (p.a1 * a1_scale, p.a2 * a2_scale);
+        // to the formulas without scales; so is the control input u_orifice = 1 (D18).
+        let (a1, a2) = (p.a1 * a1_scale * p.u_orifice, p.a2 * a2_scale);
         let lambda = (p.cd1 / p.cd2).powi(2) * (n * a1 / a2).powi(2) * (p.a_r / p.a_p).powi(2);
         let alpha = p.a_p + lambda * p.a_r;
         let p12_limit = match p.relief_setting {
@@ -589,6 +599,48 @@ fn damping_in_extended(p: &Params, d: &Derived, v: f64, valve: i32) -> DampOut {
 pub fn force_extended(p: &Params, d: &Derived, v: f64, valve: i32) -> (f64, f64, f64) {
     let o = damping_in(p, d, v, valve);
     (o.f_damp, o.f_fric, o.loss_power)
+}
+
+/// The u_orifice-derivatives (D18) of p12, p32 and f_damp at velocity `v` in valve position
+/// `valve` (the valve held, as the other directional derivatives): u scales the piston orifice
+/// area, so c ∝ u⁻², λ ∝ u², α = A_P + λ·A_R, b = c_ls/α, (p12)_o = ν·k·X_i/α or F_relief/α
+/// (∝ 1/α) or p_relief (constant), and v_open from c·v² + b·v = (p12)_o:
+/// dv_open = (d(p12)_o − dc·v_open² − db·v_open)/(2c·v_open + b).
+/// Returns (∂p12/∂u, ∂p32/∂u, ∂f_damp/∂u); β, lossPower and f follow from ∂f_damp/∂u.
+pub fn damping_du(p: &Params, d: &Derived, v: f64, valve: i32) -> (f64, f64, f64) {
+    let dir = d.dir(v, valve);
+    let u = p.u_orifice;
+    let dc = -2.0 * dir.c_p12 / u;
+    let dlambda = 2.0 * dir.lambda / u;
+    let dalpha = dlambda * p.a_r;
+    let db = -dir.b_ls / dir.alpha * dalpha;
+    let dlimit = if p.relief_setting == RELIEF_FROM_PRESSURE {
+        0.0
+    } else {
+        -dir.p12_limit / dir.alpha * dalpha
+    };
+    let raw = dir.c_p12 * v * v.abs() + dir.b_ls * v;
+    let draw = dc * v * v.abs() + db * v;
+    if valve == 0 {
+        let dp32 = dlambda * raw + dir.lambda * draw;
+        return (draw, dp32, dalpha * raw + dir.alpha * draw);
+    }
+    let s = f64::from(valve.signum());
+    let vo = dir.v_open;
+    let dvo = (dlimit - dc * vo * vo - db * vo) / (2.0 * dir.c_p12 * vo + dir.b_ls);
+    if p.relief_split {
+        // p12 = s·(p12)_o + (c_hs/A_P)·(ż − s·v_open), p32 = λ·p12_raw, f_d = A_P·p12 + A_R·p32.
+        let dp12 = s * dlimit - dir.dp12_open * s * dvo;
+        let dp32 = dlambda * raw + dir.lambda * draw;
+        (dp12, dp32, p.a_p * dp12 + p.a_r * dp32)
+    } else {
+        // f_d = s·α·(p12)_o + c_hs·(ż − s·v_open), p12 = f_d/α, p32 = λ·p12.
+        let f = s * dir.alpha * dir.p12_limit + dir.c_hs * (v - s * vo);
+        let df = s * (dalpha * dir.p12_limit + dir.alpha * dlimit) - dir.c_hs * s * dvo;
+        let p12 = f / dir.alpha;
+        let dp12 = df / dir.alpha - f * dalpha / (dir.alpha * dir.alpha);
+        (dp12, dlambda * p12 + dir.lambda * dp12, df)
+    }
 }
 
 /// The gas volume V0 + A_R·z of eq. (5).
@@ -1824,6 +1876,117 @@ mod tests {
         for (s, stop) in [(0.07, 1), (-0.05, -1)] {
             assert_eq!(stop_force(&p, s, stop).0.abs(), 0.0);
             assert_eq!(stop_force(&p, s, stop).1, 2.0e5);
+        }
+    }
+
+    // ---- the control input u_orifice (docs/model.md D18) ----------------------------------------
+
+    #[test]
+    fn u_orifice_is_a_factor_on_the_piston_orifice_area() {
+        // The oracle: the formulas written out (reference_ext) with the hardware area a1·u
+        // and u = 1; the code: u_orifice = u on the same parameters.
+        for split in [false, true] {
+            for u in [0.3, 0.5, 0.8, 1.6, 2.0] {
+                let p = Params {
+                    u_orifice: u,
+                    ..extended(split)
+                };
+                let d = Derived::new(&p);
+                for dir in &d.dirs {
+                    assert!(dir.c_hs <= dir.c_hs_max(&p), "split {split}, u = {u}");
+                }
+                let hw = Params {
+                    a1: p.a1 * u,
+                    u_orifice: 1.0,
+                    ..p
+                };
+                for v in ASYM_V.iter().chain(&[2.0, -2.0]) {
+                    let v = *v;
+                    let (f, p12, p32, _, valve) = reference_ext(&hw, v);
+                    let o = damping(&p, &d, v);
+                    let what = format!("split {split}, u = {u}, v = {v}");
+                    assert_eq!(o.valve, valve, "{what}");
+                    assert!(rel(o.f_damp, f) < 1e-9, "{what}: {} vs {f}", o.f_damp);
+                    assert!(rel(o.p12, p12) < 1e-9, "{what}");
+                    assert!(rel(o.p32, p32) < 1e-9, "{what}");
+                }
+            }
+        }
+        // c ∝ u⁻², λ ∝ u² (eqs. 3, 10 with the area a1·u), on the paper's defaults.
+        let d1 = Derived::new(&Params::DEFAULT);
+        let d = Derived::new(&Params {
+            u_orifice: 0.5,
+            ..Params::DEFAULT
+        });
+        assert!(rel(d.c_p12, 4.0 * d1.c_p12) < 1e-15);
+        assert!(rel(d.lambda, 0.25 * d1.lambda) < 1e-15);
+        assert!(d.plain, "u_orifice alone keeps the paper's code path");
+        // With symmetric scales u_orifice = u and a1_scale_* = u give the same bits.
+        let scaled = Derived::new(&Params {
+            a1_scale_rebound: 0.5,
+            a1_scale_compression: 0.5,
+            ..Params::DEFAULT
+        });
+        assert_eq!(d, scaled);
+        // u_orifice = 1 is the passive damper bit for bit.
+        assert_eq!(
+            Derived::new(&Params {
+                u_orifice: 1.0,
+                ..Params::DEFAULT
+            }),
+            d1
+        );
+    }
+
+    #[test]
+    fn u_orifice_derivatives_match_central_differences() {
+        for setting in [RELIEF_FROM_EQ15, RELIEF_FROM_PRESSURE, RELIEF_FROM_FORCE] {
+            for split in [false, true] {
+                for ext in [false, true] {
+                    let base = if ext {
+                        extended(split)
+                    } else {
+                        asymmetric(setting, split)
+                    };
+                    let p = Params {
+                        relief_setting: setting,
+                        u_orifice: 0.7,
+                        ..base
+                    };
+                    let d = Derived::new(&p);
+                    let h = 1e-6;
+                    let at = |u: f64| {
+                        let q = Params { u_orifice: u, ..p };
+                        (q, Derived::new(&q))
+                    };
+                    let ((pa, da), (pb, db)) = (at(0.7 - h), at(0.7 + h));
+                    for v in ASYM_V {
+                        let valve = valve_at(&p, &d, v);
+                        let (a, b) = (
+                            damping_in(&pa, &da, v, valve),
+                            damping_in(&pb, &db, v, valve),
+                        );
+                        let (dp12, dp32, df) = damping_du(&p, &d, v, valve);
+                        let what = format!(
+                            "setting {setting}, split {split}, ext {ext}, v = {v}, valve {valve}"
+                        );
+                        // Relative 1e-6, and the rounding of the difference quotient
+                        // (p32 = c_foot·ż|ż| does not depend on u in the closed branch).
+                        for (an, xa, xb) in [
+                            (df, a.f_damp, b.f_damp),
+                            (dp12, a.p12, b.p12),
+                            (dp32, a.p32, b.p32),
+                        ] {
+                            let num = (xb - xa) / (2.0 * h);
+                            let noise = 1e-12 * (xa.abs() + xb.abs()) / h;
+                            assert!(
+                                (an - num).abs() <= 1e-6 * num.abs() + noise,
+                                "{what}: {an} vs {num}"
+                            );
+                        }
+                    }
+                }
+            }
         }
     }
 }

@@ -13,6 +13,7 @@ use crate::model::table::{
 pub enum Vr {
     SRel = 1,
     VRel = 2,
+    UOrifice = 3,
     F = 10,
     FGas = 11,
     FDamp = 12,
@@ -164,18 +165,24 @@ const fn calculated(
 use Vr::*;
 const S: u32 = SRel as u32;
 const V: u32 = VRel as u32;
+const U: u32 = UOrifice as u32;
 
 /// The model variables, in the order of modelDescription.xml (their 1-based index is their place here).
 pub const VARIABLES: &[Variable] = &[
     input(SRel, "s_rel", "m", "Relative displacement z = x - x1 (sprung minus unsprung); extension > 0"),
     input(VRel, "v_rel", "m/s", "Relative velocity dz/dt; extension > 0"),
-    output(F, "f", "N", &[S, V], "Total damper force f_D = f_gas + f_damp, eq. (6) (+ f_fric with seal friction, D16, + f_stop with end stops, D17), measured from static equilibrium (the static gas preload p0*A_R is not included, docs/model.md D11); acts as -f on the sprung mass, +f on the unsprung mass"),
+    Variable {
+        start: Some(Start::Real(1.0)),
+        range: Range::Between(super::physics::U_ORIFICE_MIN, super::physics::U_ORIFICE_MAX),
+        ..input(UOrifice, "u_orifice", "1", "Control input of a semi-active damper (docs/model.md D18): scales the piston orifice area in both directions, a1*a1_scale_d*u_orifice; 1 = the passive damper (the start), < 1 damps harder, > 1 softer; in [0.05, 2]; held constant over a communication step (no input derivatives)")
+    },
+    output(F, "f", "N", &[S, V, U], "Total damper force f_D = f_gas + f_damp, eq. (6) (+ f_fric with seal friction, D16, + f_stop with end stops, D17), measured from static equilibrium (the static gas preload p0*A_R is not included, docs/model.md D11); acts as -f on the sprung mass, +f on the unsprung mass"),
     output(FGas, "f_gas", "N", &[S], "Gas-spring force f_a = -p30*A_R, eqs. (5), (7); 0 at s_rel = 0"),
-    output(FDamp, "f_damp", "N", &[V], "Damping force f_d = alpha*p12, eq. (8), limited by the relief valves, eq. (11)"),
-    output(P12, "p12", "Pa", &[V], "Pressure differential across the piston after relief limiting, eqs. (3), (11)"),
-    output(P32, "p32", "Pa", &[V], "Pressure differential across the foot orifice, lambda*p12, eqs. (4), (10)"),
+    output(FDamp, "f_damp", "N", &[V, U], "Damping force f_d = alpha*p12, eq. (8), limited by the relief valves, eq. (11)"),
+    output(P12, "p12", "Pa", &[V, U], "Pressure differential across the piston after relief limiting, eqs. (3), (11)"),
+    output(P32, "p32", "Pa", &[V, U], "Pressure differential across the foot orifice, lambda*p12, eqs. (4), (10)"),
     output(P30, "p30", "Pa", &[S], "Gas-column pressure differential, eq. (5)"),
-    output(Beta, "beta", "1", &[V], "Damping parameter f_damp/(2*sqrt(m*k)*v_rel), eqs. (12)-(14); 0 at v_rel = 0"),
+    output(Beta, "beta", "1", &[V, U], "Damping parameter f_damp/(2*sqrt(m*k)*v_rel), eqs. (12)-(14); 0 at v_rel = 0"),
     Variable {
         vr: Valve as u32,
         name: "valve",
@@ -185,13 +192,13 @@ pub const VARIABLES: &[Variable] = &[
         unit: None,
         start: None,
         range: Range::Finite,
-        depends_on: &[V],
+        depends_on: &[V, U],
         derivative_of: None,
         description: "Relief valve: -1 compression relief open, 0 closed, +1 rebound relief open",
     },
     Variable {
         derivative_of: Some(Energy as u32),
-        ..output(LossPower, "lossPower", "W", &[V], "Dissipated power (f_damp + f_fric)*v_rel; the time derivative of energy")
+        ..output(LossPower, "lossPower", "W", &[V, U], "Dissipated power (f_damp + f_fric)*v_rel; the time derivative of energy")
     },
     Variable {
         start: Some(Start::Real(0.0)),
@@ -199,7 +206,7 @@ pub const VARIABLES: &[Variable] = &[
         // and 3.0: the knowns of an output are the inputs, the continuous states and time).
         ..output(Energy, "energy", "J", &[Energy as u32], "Dissipated energy, the integral of lossPower over time (a continuous state in Model Exchange)")
     },
-    output(FRod, "f_rod", "N", &[S, V], "Absolute rod force f - f_preload, the static gas preload included (in the sign convention of f: acts as -f_rod on the sprung mass)"),
+    output(FRod, "f_rod", "N", &[S, V, U], "Absolute rod force f - f_preload, the static gas preload included (in the sign convention of f: acts as -f_rod on the sprung mass)"),
     output(FFric, "f_fric", "N", &[V], "Seal friction F_friction*tanh(v_rel/v_friction), part of f and of lossPower (docs/model.md D16); 0 with F_friction = 0 (the default)"),
     output(FStop, "f_stop", "N", &[S], "End-stop force k_stop*delta + k3_stop*delta^3 on the rebound stop (delta = s_rel - s_rebound_stop > 0), -(k_stop*delta + k3_stop*delta^3) on the bump stop (delta = -s_rel - s_bump_stop > 0), part of f, not of lossPower (docs/model.md D17); 0 with stops = false (the default)"),
     param(Rho, "rho", "kg/m3", D.rho, Range::Positive, "Density of the hydraulic fluid (> 0; the declared min 0 is excluded)"),
@@ -317,22 +324,22 @@ pub const VARIABLES: &[Variable] = &[
     param(SBumpStop, "s_bump_stop", "m", D.s_bump_stop, Range::Positive, "Free travel from static equilibrium to the bump stop: contact at s_rel <= -s_bump_stop (> 0; the declared min 0 is excluded)"),
     param(KStop, "k_stop", "N/m", D.k_stop, Range::AtLeast(0.0), "Linear stiffness of the end stops (>= 0)"),
     param(K3Stop, "k3_stop", "N/m3", D.k3_stop, Range::AtLeast(0.0), "Cubic stiffness of the end stops (>= 0)"),
-    calculated(Lambda, "lambda", "1", "Ratio p32/p12 = (Cd1/Cd2)^2*(n*a1/a2)^2*(A_R/A_P)^2, eq. (10), in rebound (a1, a2 times their rebound scales)"),
-    calculated(Alpha, "alpha", "m2", "Effective area A_P + lambda*A_R, eq. (9), in rebound"),
+    calculated(Lambda, "lambda", "1", "Ratio p32/p12 = (Cd1/Cd2)^2*(n*a1/a2)^2*(A_R/A_P)^2, eq. (10), in rebound (a1, a2 times their rebound scales); at u_orifice = 1, the passive orifice (docs/model.md D18)"),
+    calculated(Alpha, "alpha", "m2", "Effective area A_P + lambda*A_R, eq. (9), in rebound; at u_orifice = 1, the passive orifice (docs/model.md D18)"),
     Variable {
         // Depends on the tunable nu, X_i, reliefSetting, p_relief_*, F_relief_*: changes with them
         // after initialization, so tunable (FMI 2.0 2.2.7: a fixed value never changes then).
         variability: Variability::Tunable,
-        ..calculated(P12Limit, "p12_limit", "Pa", "Relief-valve limit (p12)_o of the rebound valve: nu*k*X_i/alpha, eq. (15), p_relief_rebound or F_relief_rebound/alpha, by reliefSetting")
+        ..calculated(P12Limit, "p12_limit", "Pa", "Relief-valve limit (p12)_o of the rebound valve: nu*k*X_i/alpha, eq. (15), p_relief_rebound or F_relief_rebound/alpha, by reliefSetting; at u_orifice = 1, the passive orifice (docs/model.md D18)")
     },
     calculated(FPreload, "f_preload", "N", "Static gas preload p0*A_R: the force with which the gas pushes the rod out at static equilibrium (not in f; docs/model.md D11)"),
-    calculated(LambdaCompression, "lambda_compression", "1", "lambda of eq. (10) in compression (a1, a2 times their compression scales)"),
-    calculated(AlphaCompression, "alpha_compression", "m2", "Effective area A_P + lambda_compression*A_R, eq. (9), in compression"),
+    calculated(LambdaCompression, "lambda_compression", "1", "lambda of eq. (10) in compression (a1, a2 times their compression scales); at u_orifice = 1, the passive orifice (docs/model.md D18)"),
+    calculated(AlphaCompression, "alpha_compression", "m2", "Effective area A_P + lambda_compression*A_R, eq. (9), in compression; at u_orifice = 1, the passive orifice (docs/model.md D18)"),
     Variable {
         // Depends on the tunable nu, X_i, reliefSetting, p_relief_*, F_relief_*: changes with them
         // after initialization, so tunable (FMI 2.0 2.2.7: a fixed value never changes then).
         variability: Variability::Tunable,
-        ..calculated(P12LimitCompression, "p12_limit_compression", "Pa", "Relief-valve limit (p12)_o of the compression valve (a magnitude): nu*k*X_i/alpha_compression, p_relief_compression or F_relief_compression/alpha_compression, by reliefSetting")
+        ..calculated(P12LimitCompression, "p12_limit_compression", "Pa", "Relief-valve limit (p12)_o of the compression valve (a magnitude): nu*k*X_i/alpha_compression, p_relief_compression or F_relief_compression/alpha_compression, by reliefSetting; at u_orifice = 1, the passive orifice (docs/model.md D18)")
     },
 ];
 
@@ -466,14 +473,14 @@ pub const INDICATORS: &[crate::model::table::Indicator] = &[
         vr: 300,
         name: "z_reboundValve",
         unit: Some("m/s"),
-        depends_on: &[Vr::VRel as u32],
+        depends_on: &[Vr::VRel as u32, Vr::UOrifice as u32],
         description: "Event indicator v_rel - v_open: crosses zero where the rebound relief valve opens or closes (constant 1 without relief valves)",
     },
     crate::model::table::Indicator {
         vr: 301,
         name: "z_compressionValve",
         unit: Some("m/s"),
-        depends_on: &[Vr::VRel as u32],
+        depends_on: &[Vr::VRel as u32, Vr::UOrifice as u32],
         description: "Event indicator v_rel + v_open: crosses zero where the compression relief valve opens or closes (constant 1 without relief valves)",
     },
     crate::model::table::Indicator {
