@@ -16,6 +16,12 @@ F·tanh(ż/v_f), part of f and of lossPower.
 6. Validation: out-of-range values and a blow-off slope above the closed-valve slope are refused
    with a message naming the function, the variable, the value and the allowed range.
 7. Off by default: the start values, f_fric = 0.
+
+Then the end stops (D17) and the control input u_orifice (D18): u = 0.5 is bit for bit
+a1_scale_* = 0.5 (CS and ME, FMI 2.0 and 3.0, both relief forms, c_ls/c_hs on and off), the
+outputs with u changing between steps against the formulas with the area a1·u, ∂/∂u against
+central differences, the ME indicators following v_open(u), the input in ModelStructure, FMU
+state, and the validation of u (range, derivatives, the c_hs bound at the new u).
 """
 import math
 
@@ -517,3 +523,276 @@ def test_the_stops_are_off_by_default(hd_model_description):
     assert (v.causality, v.variability, v.type, v.start) == ("parameter", "fixed", "Boolean", "false")
     v = md["f_stop"]
     assert (v.causality, v.valueReference, v.unit) == ("output", 22, "N")
+
+
+# ==== the control input u_orifice (docs/model.md D18) =========================================
+#
+# The reference: the formulas above (reference(), direction()) with the piston orifice area
+# a1·u, i.e. the parameter a1 multiplied by u and u = 1 (written out again, not the FMU's code).
+
+VR.update(u_orifice=3)
+U_OUTS = ["f", "f_damp", "p12", "p32", "beta", "lossPower", "f_rod"]     # depend on a1, so on u
+
+
+def with_u(p, u):
+    """The parameter set whose hardware orifice area is a1·u (the oracle's reading of u)."""
+    return {**p, "a1": p["a1"] * u}
+
+
+def held_table_u(points, h):
+    rows = []
+    for i, (s, v, u) in enumerate(points):
+        rows += [(i * h, s, v, u), ((i + 1) * h, s, v, u)]
+    return np.array(rows, dtype=[("time", float), ("s_rel", float), ("v_rel", float),
+                                 ("u_orifice", float)])
+
+
+def symmetric(split, terms, setting=2):
+    p = params(split, a1_scale_rebound=1.0, a1_scale_compression=1.0, reliefSetting=setting)
+    if not terms:
+        p.update({k: 0.0 for k in TERMS if k != "v_friction"})
+    return p
+
+
+@pytest.mark.parametrize("fmi", ["2.0", "3.0"])
+@pytest.mark.parametrize("kind", ["CoSimulation", "ModelExchange"])
+@pytest.mark.parametrize("split", [False, True], ids=["eq11", "split"])
+@pytest.mark.parametrize("terms", [False, True], ids=["plain", "c_ls_c_hs"])
+def test_u_half_is_a1_scales_of_one_half(hd_fmu_path, fmu3, fmi, kind, split, terms):
+    """u_orifice = 0.5 (an input) and a1_scale_rebound = a1_scale_compression = 0.5 (parameters,
+    u = 1) are the same piston orifice area a1·0.5: the same outputs, to the bit."""
+    p = symmetric(split, terms)
+    t = np.linspace(0, 1, 401)
+    s = 0.02 * np.sin(2 * np.pi * 3 * t)
+    v = 0.8 * np.sin(2 * np.pi * 4 * t) * np.exp(-2 * t)
+    outs = ["valve", "energy", "f_gas", "p30", "f_fric", *U_OUTS]
+    kw = dict(fmi_type=kind, stop_time=1.0, output_interval=2.5e-3, output=outs)
+    if kind == "ModelExchange":
+        kw.update(solver="CVode", relative_tolerance=1e-8)
+    else:
+        kw.update(step_size=2.5e-3)
+    path = str(hd_fmu_path if fmi == "2.0" else fmu3)
+    with_input = np.array(list(zip(t, s, v, np.full_like(t, 0.5))),
+                          dtype=[("time", float), ("s_rel", float), ("v_rel", float), ("u_orifice", float)])
+    a = fmpy.simulate_fmu(path, input=with_input, start_values=p, **kw)
+    plain_input = np.array(list(zip(t, s, v)), dtype=[("time", float), ("s_rel", float), ("v_rel", float)])
+    b = fmpy.simulate_fmu(path, input=plain_input,
+                          start_values={**p, "a1_scale_rebound": 0.5, "a1_scale_compression": 0.5}, **kw)
+    assert len(a) == len(b)
+    assert np.sum(np.diff(a["valve"]) != 0) >= 4, "both valves open and close"
+    for o in outs:
+        x, y = np.asarray(a[o], float), np.asarray(b[o], float)
+        assert np.array_equal(x.view(np.uint64), y.view(np.uint64)), o
+    # and u = 0.5 is not u = 1 (the input reaches the model)
+    c = fmpy.simulate_fmu(path, input=plain_input, start_values=p, **kw)
+    assert not np.allclose(np.asarray(a["f_damp"]), np.asarray(c["f_damp"]), rtol=0.1)
+
+
+@pytest.mark.parametrize("fmi", ["2.0", "3.0"])
+@pytest.mark.parametrize("split", [False, True], ids=["eq11", "split"])
+def test_cs_forces_with_u_changing_between_steps_match_the_formulas(hd_fmu_path, fmu3, fmi, split):
+    """u_orifice changes at every communication point (asymmetric orifices, c_ls, c_hs and
+    friction on): each step's outputs are the formulas with the area a1·a1_scale_d·u."""
+    p = params(split)
+    us = [0.3, 0.5, 0.8, 1.0, 1.3, 0.65]
+    points = []
+    for i, u in enumerate(us):
+        for v in velocities(with_u(p, u)):
+            points.append((0.01 * (-1) ** i * (1 + i % 3), v, u))
+    h = 1.0 / 64
+    res = fmpy.simulate_fmu(str(hd_fmu_path if fmi == "2.0" else fmu3), start_time=0.0,
+                            stop_time=len(points) * h, step_size=h, output_interval=h,
+                            input=held_table_u(points, h), start_values=p,
+                            output=["u_orifice", "valve", "energy", *REALS])
+    got_u = np.asarray(res["u_orifice"][1:])
+    assert np.array_equal(got_u, [u for *_, u in points])
+    loss = []
+    for u in us:
+        k = np.flatnonzero(got_u == u)
+        s = np.array([points[i][0] for i in k])
+        v = np.array([points[i][1] for i in k])
+        want = reference(with_u(p, u), s, v)
+        assert set(want["valve"]) == {-1, 0, 1}, u
+        np.testing.assert_array_equal(res["valve"][1:][k], want["valve"])
+        for name in REALS:
+            np.testing.assert_allclose(res[name][1:][k], want[name], rtol=1e-11,
+                                       atol=1e-12 * np.max(np.abs(want[name])), err_msg=f"{name}, u = {u}")
+        loss.append((k, want["lossPower"]))
+    lp = np.zeros(len(points))
+    for k, x in loss:
+        lp[k] = x
+    np.testing.assert_allclose(res["energy"][1:], np.cumsum(lp) * h, rtol=1e-12)
+
+
+@pytest.mark.parametrize("split", [False, True], ids=["eq11", "split"])
+@pytest.mark.parametrize("setting", [1, 2, 3])
+@pytest.mark.parametrize("terms", [False, True], ids=["plain", "c_ls_c_hs"])
+def test_u_derivatives_match_central_differences(hd_model_description, unzipped, split, setting, terms):
+    p = params(split, reliefSetting=setting)
+    if not terms:
+        p.update({k: 0.0 for k in TERMS if k != "v_friction"})
+    a = Cs(hd_model_description, unzipped, p)
+    f = a.fmu
+    outs = ["f", "f_damp", "f_fric", "p12", "p32", "beta", "lossPower", "f_rod", "f_gas", "p30"]
+    vrs = [VR[n] for n in outs]
+    h = 1e-6
+    for u in (0.4, 0.9, 1.2):
+        for v in velocities(with_u(p, u)):
+            f.setReal([1, 2, 3], [0.01, v, u])
+            valve = f.getInteger([VR["valve"]])
+            dd = f.getDirectionalDerivative(vrs, [3], [1.0])
+            f.setReal([3], [u + h])
+            up = f.getReal(vrs)
+            assert f.getInteger([VR["valve"]]) == valve
+            f.setReal([3], [u - h])
+            dn = f.getReal(vrs)
+            assert f.getInteger([VR["valve"]]) == valve
+            for name, an, x, y in zip(outs, dd, up, dn):
+                num = (x - y) / (2 * h)
+                noise = 1e-12 * (abs(x) + abs(y)) / h
+                assert abs(an - num) <= 1e-6 * abs(num) + noise, (u, v, name, an, num)
+                if name in ("f_fric", "f_gas", "p30"):
+                    assert an == 0.0
+    a.free()
+
+
+def test_me_indicators_follow_v_open_when_u_changes(hd_model_description, hd_lib):
+    """Model Exchange, valve closed at u = 1 with v_rel below both opening velocities; u = 0.4
+    moves them below |v_rel| (the indicators, ż − v_open,r and ż + v_open,c, change sign at once:
+    a state event for the importer), the event update opens the valve, and the force is the
+    formula with the area a1·u."""
+    import fmu_ctypes_me as me
+    p = params(True)
+    m = me.Model(me.Library(hd_lib.path), hd_model_description.guid)
+    names = {v.name: v.valueReference for v in hd_model_description.modelVariables}
+    kinds = [{names[k]: x for k, x in p.items() if type(x) is ty} for ty in (float, int, bool)]
+    m.goto_me("ContinuousTimeMode", reals=kinds[0], integers=kinds[1], booleans=kinds[2])
+    for d, sg in (("rebound", 1.0), ("compression", -1.0)):
+        vo1 = direction(p, d)["v_open"]
+        vo_u = direction(with_u(p, 0.4), d)["v_open"]
+        assert vo_u < 0.6 * vo1
+        v = sg * 0.8 * vo1
+        assert m.set_real([VR["u_orifice"], VR["v_rel"]], [1.0, v]) == fc.OK
+        st, z = m.get_event_indicators(4)
+        i = 0 if sg > 0 else 1
+        assert z[i] == pytest.approx(v - sg * vo1, rel=1e-12)
+        assert sg * z[i] < 0
+        assert m.set_real([VR["u_orifice"]], [0.4]) == fc.OK
+        st, z = m.get_event_indicators(4)
+        assert st == fc.OK
+        assert z[i] == pytest.approx(v - sg * vo_u, rel=1e-12)
+        assert sg * z[i] > 0, "the indicator crossed: a state event"
+        # until the event update the valve keeps its (closed) branch, at the new u
+        want_closed = reference(with_u({**p, "c_hs_rebound": 1e12, "c_hs_compression": 1e12}, 0.4), 0.0, v)
+        assert m.get_integer([VR["valve"]])[1] == [0]
+        assert m.get_real([VR["f_damp"]])[1][0] == pytest.approx(float(want_closed["f_damp"]), rel=1e-12)
+        assert m.enter_event_mode() == fc.OK
+        assert m.new_discrete_states()[0] == fc.OK
+        assert m.get_integer([VR["valve"]])[1] == [int(sg)]
+        want = reference(with_u(p, 0.4), 0.0, v)
+        assert m.get_real([VR["f_damp"]])[1][0] == pytest.approx(float(want["f_damp"]), rel=1e-12)
+        # back to u = 1 in event mode: the valve closes at the next update
+        assert m.set_real([VR["u_orifice"]], [1.0]) == fc.OK
+        assert m.new_discrete_states()[0] == fc.OK
+        assert m.get_integer([VR["valve"]])[1] == [0]
+        assert m.enter_continuous_time_mode() == fc.OK
+    m.free()
+
+
+@pytest.mark.parametrize("fmi", ["2.0", "3.0"])
+def test_u_is_an_input_in_the_model_structure(hd_fmu_path, fmu3, fmi):
+    md = fmpy.read_model_description(str(hd_fmu_path if fmi == "2.0" else fmu3))
+    by = {v.name: v for v in md.modelVariables}
+    u = by["u_orifice"]
+    unit = u.unit if fmi == "2.0" else u.declaredType.unit      # FMI 3.0: a declared type "1"
+    assert (u.causality, u.variability, u.valueReference, unit) == ("input", "continuous", 3, "1")
+    assert float(u.start) == 1.0 and float(u.min) == 0.05 and float(u.max) == 2.0
+    deps = {o.variable.name: {d.name for d in (o.dependencies or [])} for o in md.outputs}
+    for name in ["f", "f_damp", "p12", "p32", "beta", "valve", "lossPower", "f_rod"]:
+        assert "u_orifice" in deps[name], name
+    for name in ["f_gas", "p30", "f_fric", "f_stop", "energy"]:
+        assert "u_orifice" not in deps[name], name
+    der = {o.variable.name: {d.name for d in (o.dependencies or [])} for o in md.derivatives}
+    assert der == {"lossPower": {"v_rel", "u_orifice"}}
+    if fmi == "3.0":
+        z = {o.variable.name: {d.name for d in (o.dependencies or [])} for o in md.eventIndicators}
+        assert z["z_reboundValve"] == z["z_compressionValve"] == {"v_rel", "u_orifice"}
+        assert z["z_reboundStop"] == z["z_bumpStop"] == {"s_rel"}
+
+
+def test_u_is_part_of_the_fmu_state(hd_model_description, unzipped):
+    md = hd_model_description
+    p = params(True)
+    a = Cs(md, unzipped, p)
+    f = a.fmu
+    f.setReal([1, 2, 3], [0.0, 0.2, 0.6])
+    f.doStep(0.0, 0.01)
+    names = ["u_orifice", "f", "f_damp", "p12", "lossPower", "energy"]
+    before = f.getReal([VR[n] for n in names])
+    blob = f.serializeFMUstate(f.getFMUstate())
+    b = Cs(md, unzipped, p)
+    assert b.fmu.getReal([3]) == [1.0]
+    b.fmu.setFMUstate(b.fmu.deSerializeFMUstate(blob))
+    assert [x.hex() for x in b.fmu.getReal([VR[n] for n in names])] == [x.hex() for x in before]
+    assert before[1] == pytest.approx(float(reference(with_u(p, 0.6), 0.0, 0.2)["f"]), rel=1e-12)
+    a.free()
+    b.free()
+
+
+@pytest.mark.parametrize("value,text", [(0.0, "0"), (0.04, "0.04"), (-0.5, "-0.5"), (2.01, "2.01"),
+                                        (10.0, "10"), (math.nan, "NaN"), (math.inf, "inf")])
+@pytest.mark.parametrize("state", ["InitializationMode", "StepComplete"])
+def test_an_out_of_range_u_is_refused(new_slave, value, text, state):
+    sl = new_slave().goto(state)
+    assert sl.set_real([VR["u_orifice"]], [value]) == fc.ERROR
+    msg = sl.messages(status=fc.ERROR)[-1]
+    assert msg == f"fmi2SetReal: input u_orifice = {text} is outside its allowed range [0.05, 2] (unit 1)", msg
+
+
+def test_u_at_the_ends_of_its_range_is_accepted(new_slave):
+    sl = new_slave().goto("StepComplete")
+    for k, u in enumerate((0.05, 2.0)):
+        assert sl.set_real([VR["u_orifice"], VR["v_rel"]], [u, 0.3]) == fc.OK, sl.messages()
+        assert sl.do_step(k * 1e-3, 1e-3) == fc.OK, sl.messages()
+        assert sl.get_real([VR["u_orifice"]])[1] == [u]
+
+
+def test_derivatives_of_u_are_refused_and_zero_is_held(new_slave):
+    sl = new_slave().goto("StepComplete")
+    assert sl.set_real_input_derivatives([VR["u_orifice"]], [1], [0.0]) == fc.OK
+    assert sl.set_real([VR["v_rel"]], [0.3]) == fc.OK
+    f0 = sl.get_real([VR["f"]])[1]
+    assert sl.do_step(0.0, 0.01) == fc.OK
+    assert sl.get_real([VR["f"], VR["v_rel"]])[1] == [f0[0], 0.3], "held: not a derivative of v_rel"
+    assert sl.set_real_input_derivatives([VR["u_orifice"]], [1], [0.5]) == fc.ERROR
+    msg = sl.messages(status=fc.ERROR)[-1]
+    assert "fmi2SetRealInputDerivatives" in msg and "u_orifice" in msg and "0.5" in msg
+    assert "allowed value 0" in msg, msg
+
+
+def test_a_blow_off_slope_above_its_bound_at_the_new_u_is_an_input_error(new_slave):
+    """The bound without c_ls in the split form, A_P·√(4·c·(p12)_o) with eq. (15), written out:
+    at u = 1 a c_hs of 0.7 times it is allowed, at u = 2 (c/4, α larger) it exceeds the bound."""
+    p = dict(PAPER, a1_scale_rebound=1.0, a1_scale_compression=1.0, a2_scale_rebound=1.0,
+             a2_scale_compression=1.0, reliefSetting=1, c_ls_rebound=0.0)
+
+    def bound(u):
+        x = direction(with_u({**p, "c_hs_rebound": 0.0, "c_hs_compression": 0.0,
+                              "c_ls_compression": 0.0}, u), "rebound")
+        limit = p["nu"] * p["k"] * p["X_i"] / x["alpha"]
+        return p["A_P"] * math.sqrt(4 * x["c"] * limit)
+
+    chs = 0.7 * bound(1.0)
+    assert bound(2.0) < chs < bound(1.0)
+    sl = new_slave().goto("InitializationMode")
+    assert sl.set_real([VR["c_hs_rebound"]], [chs]) == fc.OK
+    assert sl.exit_init() == fc.OK
+    assert sl.set_real([VR["u_orifice"]], [2.0]) == fc.ERROR
+    msg = sl.messages(status=fc.ERROR)[-1]
+    assert "fmi2SetReal" in msg and "input u_orifice = 2.0" in msg and "c_hs_rebound" in msg, msg
+    got = float(msg.split("closed-valve force at the valve opening")[1].split(": ")[1].split(" N*s/m")[0])
+    assert got == pytest.approx(bound(2.0), rel=1e-9), msg
+    # the allowed values: [0.05, u*] with bound(u*) = c_hs
+    hi = float(msg.split("allowed range of u_orifice for these parameters: [0.05, ")[1].split("]")[0])
+    assert bound(hi) == pytest.approx(chs, rel=1e-9), (hi, msg)
+    assert sl.get_real([VR["u_orifice"]])[1] == [1.0], "nothing changed"
