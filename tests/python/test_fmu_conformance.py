@@ -29,6 +29,7 @@ import fmu_ctypes as fc
 INTERFACE = {
     "s_rel": (1, "input", "continuous", "Real"),
     "v_rel": (2, "input", "continuous", "Real"),
+    "u_orifice": (3, "input", "continuous", "Real"),
     "f": (10, "output", "continuous", "Real"),
     "f_gas": (11, "output", "continuous", "Real"),
     "f_damp": (12, "output", "continuous", "Real"),
@@ -40,6 +41,8 @@ INTERFACE = {
     "lossPower": (18, "output", "continuous", "Real"),
     "energy": (19, "output", "continuous", "Real"),
     "f_rod": (20, "output", "continuous", "Real"),
+    "f_fric": (21, "output", "continuous", "Real"),
+    "f_stop": (22, "output", "continuous", "Real"),
     "rho": (100, "parameter", "fixed", "Real"),
     "Cd1": (101, "parameter", "fixed", "Real"),
     "Cd2": (102, "parameter", "fixed", "Real"),
@@ -66,6 +69,17 @@ INTERFACE = {
     "a1_scale_compression": (126, "parameter", "fixed", "Real"),
     "a2_scale_rebound": (127, "parameter", "fixed", "Real"),
     "a2_scale_compression": (128, "parameter", "fixed", "Real"),
+    "c_ls_rebound": (130, "parameter", "fixed", "Real"),
+    "c_ls_compression": (131, "parameter", "fixed", "Real"),
+    "c_hs_rebound": (132, "parameter", "fixed", "Real"),
+    "c_hs_compression": (133, "parameter", "fixed", "Real"),
+    "F_friction": (134, "parameter", "fixed", "Real"),
+    "v_friction": (135, "parameter", "fixed", "Real"),
+    "stops": (140, "parameter", "fixed", "Boolean"),
+    "s_rebound_stop": (141, "parameter", "fixed", "Real"),
+    "s_bump_stop": (142, "parameter", "fixed", "Real"),
+    "k_stop": (143, "parameter", "fixed", "Real"),
+    "k3_stop": (144, "parameter", "fixed", "Real"),
     "lambda": (200, "calculatedParameter", "fixed", "Real"),
     "alpha": (201, "calculatedParameter", "fixed", "Real"),
     "p12_limit": (202, "calculatedParameter", "tunable", "Real"),
@@ -87,6 +101,14 @@ PER_DIRECTION = dict(reliefSetting=1, p_relief_rebound=11750.6, p_relief_compres
                      F_relief_rebound=29.76, F_relief_compression=29.76, a1_scale_rebound=1.0,
                      a1_scale_compression=1.0, a2_scale_rebound=1.0, a2_scale_compression=1.0)
 PAPER.update(PER_DIRECTION)
+#: The terms of docs/model.md D16 at their start values: all off (tests/python/
+#: test_damper_terms.py checks their physics).
+TERMS = dict(c_ls_rebound=0.0, c_ls_compression=0.0, c_hs_rebound=0.0, c_hs_compression=0.0,
+             F_friction=0.0, v_friction=0.01)
+PAPER.update(TERMS)
+#: The end stops of docs/model.md D17 at their start values: off.
+STOPS = dict(stops=False, s_rebound_stop=0.1, s_bump_stop=0.1, k_stop=1.0e5, k3_stop=1.0e7)
+PAPER.update(STOPS)
 
 #: A physically valid parameter set in which every value differs from the paper's.
 CUSTOM = dict(rho=870.0, Cd1=0.62, Cd2=0.81, A_P=3.1e-3, A_R=4.2e-4, a1=2.2e-6, a2=4.5e-6,
@@ -97,7 +119,11 @@ CUSTOM = dict(rho=870.0, Cd1=0.62, Cd2=0.81, A_P=3.1e-3, A_R=4.2e-4, a1=2.2e-6, 
 CUSTOM_PER_DIRECTION = dict(reliefSetting=3, p_relief_rebound=2.0e4, p_relief_compression=9.0e3,
                             F_relief_rebound=60.0, F_relief_compression=25.0,
                             a1_scale_rebound=1.3, a1_scale_compression=0.8,
-                            a2_scale_rebound=1.6, a2_scale_compression=0.7)
+                            a2_scale_rebound=1.6, a2_scale_compression=0.7,
+                            c_ls_rebound=800.0, c_ls_compression=350.0, c_hs_rebound=40.0,
+                            c_hs_compression=25.0, F_friction=15.0, v_friction=0.03,
+                            stops=True, s_rebound_stop=0.12, s_bump_stop=0.09, k_stop=2.5e5,
+                            k3_stop=4.0e7)
 
 REAL_OUTPUTS = ["f", "f_gas", "f_damp", "p12", "p32", "p30", "beta", "lossPower", "energy"]
 
@@ -243,7 +269,8 @@ def test_model_description_declares_the_documented_interface(hd_model_descriptio
     assert md.fmiVersion == "2.0"
     assert md.coSimulation is not None and md.coSimulation.modelIdentifier == "HydraulicDamper"
     assert md.modelExchange is not None and md.modelExchange.modelIdentifier == "HydraulicDamper"
-    assert md.numberOfEventIndicators == 2
+    # the two relief valves and the two end stops (docs/model.md D17)
+    assert md.numberOfEventIndicators == 4
     assert [d.variable.name for d in md.derivatives] == ["lossPower"]
     assert [d.variable.derivative.name for d in md.derivatives] == ["energy"]
     got = {v.name: (v.valueReference, v.causality, v.variability, v.type) for v in md.modelVariables}
@@ -257,7 +284,8 @@ def test_model_description_declares_the_documented_interface(hd_model_descriptio
             assert float(declared) == value, (name, declared, value)
     for v in md.modelVariables:
         if v.causality == "input":
-            assert float(v.start) == 0.0
+            # the control input u_orifice starts at the passive damper (docs/model.md D18)
+            assert float(v.start) == (1.0 if v.name == "u_orifice" else 0.0), v.name
         if v.causality in ("output", "calculatedParameter") and v.name != "energy":
             assert v.start is None, f"{v.name} has causality {v.causality} and must not declare a start"
         if v.name == "energy":
@@ -278,7 +306,13 @@ RANGES = {
     "p_relief_compression": (0.0, None, True), "F_relief_rebound": (0.0, None, True),
     "F_relief_compression": (0.0, None, True), "a1_scale_rebound": (0.0, None, True),
     "a1_scale_compression": (0.0, None, True), "a2_scale_rebound": (0.0, None, True),
-    "a2_scale_compression": (0.0, None, True),
+    "a2_scale_compression": (0.0, None, True), "c_ls_rebound": (0.0, None, False),
+    "c_ls_compression": (0.0, None, False), "c_hs_rebound": (0.0, None, False),
+    "c_hs_compression": (0.0, None, False), "F_friction": (0.0, None, False),
+    "v_friction": (0.0, None, True), "s_rebound_stop": (0.0, None, True),
+    "s_bump_stop": (0.0, None, True), "k_stop": (0.0, None, False),
+    "k3_stop": (0.0, None, False),
+    "u_orifice": (0.05, 2.0, False),
 }
 
 
@@ -292,7 +326,7 @@ def test_min_and_max_are_declared_and_equal_the_ranges(hd_model_description):
             if excluded:
                 assert "excluded" in v.description, f"{name}: exclusive min not explained"
         else:
-            # inputs, outputs, Booleans and calculated parameters are unbounded
+            # the other inputs, outputs, Booleans and calculated parameters are unbounded
             assert v.min is None and v.max is None, (name, v.min, v.max)
 
 
@@ -431,7 +465,7 @@ GETTERS = {"Real": "get_real", "Integer": "get_integer", "Boolean": "get_boolean
 def other_value(v):
     """A valid value different from the start, for each settable variable."""
     if v.causality == "input":
-        return {"s_rel": 0.0375, "v_rel": -0.0123}[v.name]
+        return {"s_rel": 0.0375, "v_rel": -0.0123, "u_orifice": 0.7}[v.name]
     if v.type == "Boolean":
         return not PAPER[v.name]
     value = CUSTOM[v.name] if v.name in CUSTOM else CUSTOM_PER_DIRECTION[v.name]
@@ -596,7 +630,7 @@ def test_every_variable_is_readable_after_initialization(new_slave, hd_model_des
             if v.causality == "parameter":
                 assert x == PAPER[v.name], (v.name, x)
             if v.causality == "input":
-                assert x == 0.0
+                assert x == (1.0 if v.name == "u_orifice" else 0.0), v.name
             if v.causality == "output" and v.name == "f_rod":
                 # the static gas preload p0*A_R alone, pushing the rod out (docs/model.md D11)
                 assert x == -PAPER["p0"] * PAPER["A_R"], x
@@ -703,7 +737,7 @@ def test_the_documentation_contains_the_model_and_cites_the_paper(hd_fmu_path):
     assert "Analysis of a Modified Passive Hydraulic Damper with Variable Damping Characteristics" in html
     model_md = (pathlib.Path(__file__).resolve().parents[2] / "docs" / "model.md").read_text()
     decisions = [line.split("—")[0].strip("* ") for line in model_md.splitlines() if line.startswith("**D") and " — " in line]
-    assert len(decisions) == 15
+    assert len(decisions) == 18
     for d in decisions:
         assert f"<strong>{d} —" in html, d
     assert "shared/paper" not in html

@@ -18,6 +18,10 @@ struct Hot {
     p30: f64,
     f_gas: f64,
     f_damp: f64,
+    /// Seal friction (D16; 0 on the paper's path).
+    f_fric: f64,
+    /// End-stop force (D17; 0 on the paper's path).
+    f_stop: f64,
     loss: f64,
 }
 
@@ -42,6 +46,11 @@ pub struct Damper {
     pub valve: i32,
     /// The valve position last reported as an event.
     pub reported_valve: i32,
+    /// The end-stop contact (+1 rebound stop, −1 bump stop, 0 free; D17): a discrete state like
+    /// `valve`, following s_rel while `tracking`, else changing only at event updates.
+    pub stop: i32,
+    /// The contact last reported as an event.
+    pub reported_stop: i32,
     /// `true`: the valve follows v_rel at once (Co-Simulation, initialization); `false`: it
     /// changes only at event updates (Model Exchange).
     pub tracking: bool,
@@ -63,6 +72,8 @@ impl Default for Damper {
             energy: 0.0,
             valve: 0,
             reported_valve: 0,
+            stop: 0,
+            reported_stop: 0,
             tracking: true,
             derived: None,
             hot: None,
@@ -74,6 +85,7 @@ impl Default for Damper {
 enum Refused {
     Gas,
     Damp,
+    Stop,
 }
 
 fn real_param(p: &Params, vr: u32) -> Option<f64> {
@@ -100,6 +112,16 @@ fn real_param(p: &Params, vr: u32) -> Option<f64> {
         x if x == Vr::A1ScaleCompression as u32 => p.a1_scale_compression,
         x if x == Vr::A2ScaleRebound as u32 => p.a2_scale_rebound,
         x if x == Vr::A2ScaleCompression as u32 => p.a2_scale_compression,
+        x if x == Vr::ClsRebound as u32 => p.c_ls_rebound,
+        x if x == Vr::ClsCompression as u32 => p.c_ls_compression,
+        x if x == Vr::ChsRebound as u32 => p.c_hs_rebound,
+        x if x == Vr::ChsCompression as u32 => p.c_hs_compression,
+        x if x == Vr::FFriction as u32 => p.f_friction,
+        x if x == Vr::VFriction as u32 => p.v_friction,
+        x if x == Vr::SReboundStop as u32 => p.s_rebound_stop,
+        x if x == Vr::SBumpStop as u32 => p.s_bump_stop,
+        x if x == Vr::KStop as u32 => p.k_stop,
+        x if x == Vr::K3Stop as u32 => p.k3_stop,
         _ => return None,
     })
 }
@@ -128,11 +150,23 @@ fn real_param_mut(p: &mut Params, vr: u32) -> Option<&mut f64> {
         x if x == Vr::A1ScaleCompression as u32 => &mut p.a1_scale_compression,
         x if x == Vr::A2ScaleRebound as u32 => &mut p.a2_scale_rebound,
         x if x == Vr::A2ScaleCompression as u32 => &mut p.a2_scale_compression,
+        x if x == Vr::ClsRebound as u32 => &mut p.c_ls_rebound,
+        x if x == Vr::ClsCompression as u32 => &mut p.c_ls_compression,
+        x if x == Vr::ChsRebound as u32 => &mut p.c_hs_rebound,
+        x if x == Vr::ChsCompression as u32 => &mut p.c_hs_compression,
+        x if x == Vr::FFriction as u32 => &mut p.f_friction,
+        x if x == Vr::VFriction as u32 => &mut p.v_friction,
+        x if x == Vr::SReboundStop as u32 => &mut p.s_rebound_stop,
+        x if x == Vr::SBumpStop as u32 => &mut p.s_bump_stop,
+        x if x == Vr::KStop as u32 => &mut p.k_stop,
+        x if x == Vr::K3Stop as u32 => &mut p.k3_stop,
         _ => return None,
     })
 }
 
-/// The checks that involve several parameters, and the derived values.
+/// The checks that involve several parameters, and the derived values (at the current control
+/// input u_orifice, D18). The messages are made only on failure: a change of u_orifice runs
+/// these checks again and allocates nothing when they pass.
 pub fn check_cross(p: &Params) -> Result<Derived, String> {
     if p.a_r >= p.a_p {
         return Err(format!(
@@ -141,13 +175,20 @@ pub fn check_cross(p: &Params) -> Result<Derived, String> {
         ));
     }
     let d = Derived::new(p);
-    let mk_from = format!("m = {} kg, k = {} N/m", p.m, p.k);
     if !(d.two_sqrt_mk.is_finite() && d.two_sqrt_mk > 0.0) {
         return Err(format!(
-            "the parameters {mk_from} give 2*sqrt(m*k) = {}, which must be finite and > 0 (it under- or overflows); choose parameters of physical magnitude",
-            d.two_sqrt_mk
+            "the parameters m = {} kg, k = {} N/m give 2*sqrt(m*k) = {}, which must be finite and > 0 (it under- or overflows); choose parameters of physical magnitude",
+            p.m, p.k, d.two_sqrt_mk
         ));
     }
+    // The control input, named in the messages only when it is not the passive 1.
+    let u_text = || {
+        if p.u_orifice == 1.0 {
+            String::new()
+        } else {
+            format!(", input u_orifice = {:?}", p.u_orifice)
+        }
+    };
     for (dir, name, a1s, a2s, p_set, f_set) in [
         (
             &d.dirs[physics::REBOUND],
@@ -166,15 +207,19 @@ pub fn check_cross(p: &Params) -> Result<Derived, String> {
             p.f_relief_compression,
         ),
     ] {
-        let lambda_from = format!(
-            "Cd1 = {}, Cd2 = {}, n = {}, a1 = {} m2, a2 = {} m2, a1_scale_{name} = {a1s:?}, a2_scale_{name} = {a2s:?}, A_R = {} m2, A_P = {} m2",
-            p.cd1, p.cd2, p.n, p.a1, p.a2, p.a_r, p.a_p
-        );
-        let c_from = format!(
-            "rho = {} kg/m3, n = {}, Cd1 = {}, A_P = {} m2, a1 = {} m2, a1_scale_{name} = {a1s:?}",
-            p.rho, p.n, p.cd1, p.a_p, p.a1
-        );
-        let limit_from = match p.relief_setting {
+        let lambda_from = || {
+            format!(
+                "Cd1 = {}, Cd2 = {}, n = {}, a1 = {} m2, a2 = {} m2, a1_scale_{name} = {a1s:?}, a2_scale_{name} = {a2s:?}, A_R = {} m2, A_P = {} m2{}",
+                p.cd1, p.cd2, p.n, p.a1, p.a2, p.a_r, p.a_p, u_text()
+            )
+        };
+        let c_from = || {
+            format!(
+                "rho = {} kg/m3, n = {}, Cd1 = {}, A_P = {} m2, a1 = {} m2, a1_scale_{name} = {a1s:?}{}",
+                p.rho, p.n, p.cd1, p.a_p, p.a1, u_text()
+            )
+        };
+        let limit_from = || match p.relief_setting {
             physics::RELIEF_FROM_PRESSURE => {
                 format!("reliefSetting = 2, p_relief_{name} = {p_set:?} Pa")
             }
@@ -187,8 +232,8 @@ pub fn check_cross(p: &Params) -> Result<Derived, String> {
                 p.nu, p.k, p.x_i, dir.alpha
             ),
         };
-        let open_from = format!("{limit_from}, {c_from}");
-        for (what, x, from) in [
+        let open_from = || format!("{}, {}", limit_from(), c_from());
+        let checks: [(&str, f64, &dyn Fn() -> String); 5] = [
             ("lambda", dir.lambda, &lambda_from),
             ("alpha", dir.alpha, &lambda_from),
             ("the relief limit p12_limit", dir.p12_limit, &limit_from),
@@ -202,22 +247,140 @@ pub fn check_cross(p: &Params) -> Result<Derived, String> {
                 dir.v_open,
                 &open_from,
             ),
-        ] {
+        ];
+        for (what, x, from) in checks {
             if !(x.is_finite() && x > 0.0) {
                 return Err(format!(
-                    "the parameters {from} give {what} = {x} in {name}, which must be finite and > 0 (it under- or overflows); choose parameters of physical magnitude"
+                    "the parameters {} give {what} = {x} in {name}, which must be finite and > 0 (it under- or overflows); choose parameters of physical magnitude",
+                    from()
                 ));
             }
         }
         for (what, x) in [("q_open", dir.q_open), ("the relief force", dir.cap_open)] {
             if !x.is_finite() {
                 return Err(format!(
-                    "the parameters {limit_from}, {lambda_from} give {what} = {x} in {name}, which must be finite; choose parameters of physical magnitude"
+                    "the parameters {}, {} give {what} = {x} in {name}, which must be finite; choose parameters of physical magnitude",
+                    limit_from(),
+                    lambda_from()
                 ));
             }
         }
+        for (what, x) in [
+            ("the low-speed pressure coefficient c_ls/alpha", dir.b_ls),
+            ("the open-valve linear coefficient", dir.lin_open),
+        ] {
+            if !x.is_finite() {
+                return Err(format!(
+                    "the parameters c_ls_{name} = {:?} N*s/m, c_hs_{name} = {:?} N*s/m, {} give {what} = {x} in {name}, which must be finite; choose parameters of physical magnitude",
+                    dir.lin_closed,
+                    dir.c_hs,
+                    lambda_from()
+                ));
+            }
+        }
+        // D16: the blow-off slope must not exceed the closed-valve slope at the opening, else
+        // min(|p12_raw|, ...) would keep the closed branch above v_open.
+        let c_hs_max = dir.c_hs_max(p);
+        if p.relief && dir.c_hs > c_hs_max {
+            return Err(c_hs_error(p, dir, name, c_hs_max));
+        }
+    }
+    let slope = p.f_friction / p.v_friction;
+    if !slope.is_finite() {
+        return Err(format!(
+            "the parameters F_friction = {:?} N, v_friction = {:?} m/s give the friction slope F_friction/v_friction = {slope} N*s/m, which must be finite; choose parameters of physical magnitude",
+            p.f_friction, p.v_friction
+        ));
     }
     Ok(d)
+}
+
+/// The message for a blow-off slope above its bound (D16(d)). At u_orifice = 1 a parameter
+/// error; at another u_orifice an input error with the values of u_orifice that the parameters
+/// allow (D18): the bound depends on u through c, α and (p12)_o.
+#[cold]
+#[inline(never)]
+fn c_hs_error(p: &Params, dir: &physics::Dir, name: &str, c_hs_max: f64) -> String {
+    let form = if p.relief_split {
+        "A_P*(2*c*v_open + c_ls/alpha), reliefSplit = true"
+    } else {
+        "alpha*(2*c*v_open + c_ls/alpha), reliefSplit = false"
+    };
+    if p.u_orifice == 1.0 {
+        return format!(
+            "parameter c_hs_{name} = {:?} N*s/m exceeds the slope of the closed-valve force at the valve opening, {form}: {c_hs_max} N*s/m (v_open = {} m/s; the valve would not relieve); allowed c_hs_{name} in [0, {c_hs_max}] for these parameters",
+            dir.c_hs, dir.v_open
+        );
+    }
+    let allowed = u_orifice_allowed(p, name == "compression");
+    format!(
+        "input u_orifice = {:?} makes parameter c_hs_{name} = {:?} N*s/m exceed the slope of the closed-valve force at the valve opening, {form}: {c_hs_max} N*s/m at this u_orifice (v_open = {} m/s; the valve would not relieve; docs/model.md D16, D18); allowed range of u_orifice for these parameters: {allowed}",
+        p.u_orifice, dir.c_hs, dir.v_open
+    )
+}
+
+/// The values of u_orifice in its declared range at which the blow-off slope of one direction
+/// stays within its bound, as intervals (for the message of [`c_hs_error`]): a geometric scan
+/// of the range, each edge refined by bisection.
+#[cold]
+fn u_orifice_allowed(p: &Params, compression: bool) -> String {
+    let ok = |u: f64| {
+        let q = Params { u_orifice: u, ..*p };
+        let dir = Derived::new(&q).dirs[usize::from(compression)];
+        dir.c_hs <= dir.c_hs_max(&q)
+    };
+    let (lo, hi) = (physics::U_ORIFICE_MIN, physics::U_ORIFICE_MAX);
+    const N: usize = 400;
+    let at = |i: usize| {
+        if i == N {
+            hi
+        } else {
+            lo * (hi / lo).powf(i as f64 / N as f64)
+        }
+    };
+    let edge = |mut a: f64, mut b: f64| {
+        // ok(a) != ok(b): the point between them where ok changes.
+        let fa = ok(a);
+        for _ in 0..60 {
+            let m = 0.5 * (a + b);
+            if ok(m) == fa {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        if fa {
+            a
+        } else {
+            b
+        }
+    };
+    let mut out: Vec<String> = Vec::new();
+    let mut start = if ok(lo) { Some(lo) } else { None };
+    let mut prev = lo;
+    let mut prev_ok = start.is_some();
+    for i in 1..=N {
+        let u = at(i);
+        let now = ok(u);
+        if now != prev_ok {
+            let e = edge(prev, u);
+            if now {
+                start = Some(e);
+            } else if let Some(a) = start.take() {
+                out.push(format!("[{a}, {e}]"));
+            }
+        }
+        prev = u;
+        prev_ok = now;
+    }
+    if let Some(a) = start {
+        out.push(format!("[{a}, {hi}]"));
+    }
+    if out.is_empty() {
+        "none in its declared range [0.05, 2] (lower c_hs)".to_string()
+    } else {
+        out.join(" and ")
+    }
 }
 
 /// The largest |v_rel| whose outputs stay finite (a conservative bound, for messages).
@@ -242,6 +405,12 @@ fn v_bound(p: &Params, d: &Derived) -> f64 {
         } else {
             sq.min(cube)
         };
+        let lin = dir.lin_closed.max(dir.lin_open).max(dir.b_ls);
+        let b = if lin > 0.0 {
+            b.min(big / lin).min((big / lin).sqrt())
+        } else {
+            b
+        };
         bound = bound.min(b);
     }
     bound
@@ -261,6 +430,18 @@ fn gas_error(p: &Params, s: f64) -> String {
             "input s_rel = {s} m gives the gas volume V0 + A_R*s_rel = {vol} m3, which must be > 0; allowed range s_rel > -V0/A_R = {s_min} m"
         )
     }
+}
+
+#[cold]
+#[inline(never)]
+fn stop_error(p: &Params, s: f64) -> String {
+    // |k·δ + k3·δ³| stays below f64::MAX/4 for |δ| below both bounds.
+    let big = f64::MAX / 4.0;
+    let bound = (big / p.k_stop.max(1.0)).min((big / p.k3_stop.max(1.0)).cbrt());
+    format!(
+        "input s_rel = {s} m makes the end-stop force k_stop*delta + k3_stop*delta^3 overflow (k_stop = {} N/m, k3_stop = {} N/m3); allowed range -s_bump_stop - {bound:e} m < s_rel < s_rebound_stop + {bound:e} m",
+        p.k_stop, p.k3_stop
+    )
 }
 
 #[cold]
@@ -317,10 +498,65 @@ impl Damper {
                 p30,
                 f_gas,
                 f_damp,
+                f_fric: 0.0,
+                f_stop: 0.0,
                 loss,
             },
             valve,
         ))
+    }
+
+    /// [`Damper::hot_at`] with the terms of D16 on (not the paper's damper): the general path,
+    /// never on the FMI hot path (`try_set_inputs` declines, so the layer takes the slow path).
+    #[cold]
+    #[inline(never)]
+    fn hot_extended(&self, d: &Derived, s: f64, v: f64) -> Result<(Hot, i32, i32), Refused> {
+        let p = &self.params;
+        if !(physics::gas_volume(p, s) > 0.0 && s < f64::INFINITY) {
+            return Err(Refused::Gas);
+        }
+        let (p30, f_gas) = physics::gas_force(p, s);
+        let (valve, stop) = if self.tracking {
+            (physics::valve_at(p, d, v), physics::stop_at(p, s))
+        } else {
+            (self.valve, self.stop_now())
+        };
+        let (f_damp, f_fric, loss) = physics::force_extended(p, d, v, valve);
+        let (f_stop, _) = physics::stop_force(p, s, stop);
+        if !f_stop.is_finite() && f_gas.is_finite() {
+            return Err(Refused::Stop);
+        }
+        let f = f_gas + f_damp + f_fric + f_stop;
+        if !(both_finite(f, loss) && v.is_finite()) {
+            return Err(if f_gas.is_finite() {
+                Refused::Damp
+            } else {
+                Refused::Gas
+            });
+        }
+        Ok((
+            Hot {
+                f,
+                p30,
+                f_gas,
+                f_damp,
+                f_fric,
+                f_stop,
+                loss,
+            },
+            valve,
+            stop,
+        ))
+    }
+
+    /// The end-stop contact in force now: the discrete state, 0 without stops.
+    #[inline]
+    fn stop_now(&self) -> i32 {
+        if self.params.stops {
+            self.stop
+        } else {
+            0
+        }
     }
 
     /// The event indicators, in m/s. Velocity-scaled: each crosses zero where the relief valve
@@ -328,24 +564,39 @@ impl Damper {
     /// each direction's own opening velocity); constant without relief valves. Each valve
     /// position reports the indicator of its own switch point: an open valve closes at
     /// v_open*(1 - HYSTERESIS), a closed one opens at v_open.
+    ///
+    /// Then the end stops' (D17), in m: s_rel − s_rebound_stop and s_rel + s_bump_stop, the
+    /// contact's own switch point in the same way (a contact ends at s_*_stop·(1 − HYSTERESIS));
+    /// constant 1 without end stops.
     #[inline]
-    fn indicators(&self, d: &Derived) -> [f64; 2] {
+    fn indicators(&self, d: &Derived) -> [f64; 4] {
         let v = self.v_rel;
-        if self.params.relief {
-            let at = |vo: f64, open: bool| {
-                if open {
-                    vo * (1.0 - HYSTERESIS)
-                } else {
-                    vo
-                }
-            };
+        let at = |x0: f64, on: bool| {
+            if on {
+                x0 * (1.0 - HYSTERESIS)
+            } else {
+                x0
+            }
+        };
+        let [z0, z1] = if self.params.relief {
             [
                 v - at(d.dirs[physics::REBOUND].v_open, self.valve == 1),
                 v + at(d.dirs[physics::COMPRESSION].v_open, self.valve == -1),
             ]
         } else {
             [1.0, 1.0]
-        }
+        };
+        let p = &self.params;
+        let [z2, z3] = if p.stops {
+            let s = self.s_rel;
+            [
+                s - at(p.s_rebound_stop, self.stop == 1),
+                s + at(p.s_bump_stop, self.stop == -1),
+            ]
+        } else {
+            [1.0, 1.0]
+        };
+        [z0, z1, z2, z3]
     }
 
     #[cold]
@@ -353,6 +604,7 @@ impl Damper {
         match why {
             Refused::Gas => gas_error(&self.params, s),
             Refused::Damp => damp_error(&self.params, d, v),
+            Refused::Stop => stop_error(&self.params, s),
         }
     }
 
@@ -450,6 +702,8 @@ impl Damper {
             x if x == Vr::P30 as u32 => Some(h.p30),
             x if x == Vr::LossPower as u32 => Some(h.loss),
             x if x == Vr::Energy as u32 => Some(self.energy),
+            x if x == Vr::FFric as u32 => Some(h.f_fric),
+            x if x == Vr::FStop as u32 => Some(h.f_stop),
             _ => None,
         }
     }
@@ -491,10 +745,26 @@ impl Damper {
                 "the state holds non-finite model data (s_rel, v_rel, derivatives, energy) = {reals:?}"
             ));
         }
+        let u = self.params.u_orifice;
+        if !(physics::U_ORIFICE_MIN..=physics::U_ORIFICE_MAX).contains(&u) {
+            return Err(format!(
+                "the state holds the input u_orifice = {u}; allowed range [{}, {}]",
+                physics::U_ORIFICE_MIN,
+                physics::U_ORIFICE_MAX
+            ));
+        }
         for x in [self.valve, self.reported_valve] {
             if !(-1..=1).contains(&x) {
                 return Err(format!(
                     "the state holds the valve position {x}; allowed -1, 0, 1"
+                ));
+            }
+        }
+        for x in [self.stop, self.reported_stop] {
+            if !(-1..=1).contains(&x) || (x != 0 && !self.params.stops) {
+                return Err(format!(
+                    "the state holds the end-stop contact {x} with stops = {}; allowed -1, 0, 1 with stops, 0 without",
+                    self.params.stops
                 ));
             }
         }
@@ -522,14 +792,25 @@ pub const HYSTERESIS: f64 = 1e-12;
 
 /// The Reals of the state: 14 parameters, 7 model values (s_rel, v_rel, ds, dv, energy), then
 /// (appended in format 3 of the damper's bytes) the 8 per-direction parameters.
-const STATE_REALS: usize = 14 + 7 + 8;
+const STATE_REALS: usize = 14 + 7 + 8 + STATE_EXT_REALS + STATE_STOP_REALS + STATE_U_REALS;
 /// Where the 8 per-direction Reals start (after the flags, valves and tracking byte).
 const STATE_DIR_AT: usize = (14 + 7) * 8 + 4 + 1 + 4 + 4 + 1;
+/// The Reals of D16 (format 4): c_ls and c_hs per direction, F_friction, v_friction, appended
+/// after the relief selector.
+const STATE_EXT_REALS: usize = 6;
+const STATE_EXT_AT: usize = STATE_DIR_AT + 8 * 8 + 4;
+/// The end stops of D17 (format 5), after the Reals of D16: the contact and the reported contact
+/// (i32 each), the `stops` flag (a byte), then s_rebound_stop, s_bump_stop, k_stop, k3_stop.
+const STATE_STOP_REALS: usize = 4;
+const STATE_STOP_AT: usize = STATE_EXT_AT + 8 * STATE_EXT_REALS;
+/// The control input u_orifice of D18 (format 6), after the end stops.
+const STATE_U_REALS: usize = 1;
+const STATE_U_AT: usize = STATE_STOP_AT + 9 + 8 * STATE_STOP_REALS;
 
 impl Model for Damper {
     const INFO: &'static crate::model::table::ModelInfo = &variables::INFO;
     const INPUTS: &'static [u32] = &[Vr::SRel as u32, Vr::VRel as u32];
-    const STATE_BYTES: usize = STATE_REALS * 8 + 4 + 1 + 4 + 4 + 1 + 4;
+    const STATE_BYTES: usize = STATE_REALS * 8 + 4 + 1 + 4 + 4 + 1 + 4 + 4 + 4 + 1;
 
     fn start() -> Self {
         Damper::default()
@@ -539,12 +820,24 @@ impl Model for Damper {
         match v.causality {
             Causality::Input => Ok(if is(v, Vr::SRel) {
                 self.s_rel
+            } else if is(v, Vr::UOrifice) {
+                self.params.u_orifice
             } else {
                 self.v_rel
             }),
             Causality::Parameter => Ok(real_param(&self.params, v.vr).unwrap_or(0.0)),
             Causality::CalculatedParameter => {
                 let d = self.derived()?;
+                // At u_orifice = 1, the passive orifice (D18): a calculated parameter does not
+                // change with an input. u_orifice = 1 is the checked set itself.
+                let d = if self.params.u_orifice == 1.0 {
+                    d
+                } else {
+                    Derived::new(&Params {
+                        u_orifice: 1.0,
+                        ..self.params
+                    })
+                };
                 Ok(match v.vr {
                     x if x == Vr::Lambda as u32 => d.lambda,
                     x if x == Vr::Alpha as u32 => d.alpha,
@@ -593,6 +886,8 @@ impl Model for Damper {
     fn get_boolean(&mut self, v: &Variable) -> Result<bool, String> {
         Ok(if is(v, Vr::ReliefSplit) {
             self.params.relief_split
+        } else if is(v, Vr::Stops) {
+            self.params.stops
         } else {
             self.params.relief
         })
@@ -605,6 +900,13 @@ impl Model for Damper {
         } else if is(v, Vr::VRel) {
             self.v_rel = x;
             self.invalidate_inputs();
+        } else if is(v, Vr::UOrifice) {
+            // D18: the per-direction constants depend on u_orifice; they are rebuilt (and the
+            // parameter set checked again at this u) only when it changes.
+            if x.to_bits() != self.params.u_orifice.to_bits() {
+                self.params.u_orifice = x;
+                self.invalidate_params();
+            }
         } else if let Some(slot) = real_param_mut(&mut self.params, v.vr) {
             *slot = x;
             self.invalidate_params();
@@ -623,6 +925,13 @@ impl Model for Damper {
     fn set_boolean(&mut self, v: &Variable, x: bool) {
         if is(v, Vr::ReliefSplit) {
             self.params.relief_split = x;
+        } else if is(v, Vr::Stops) {
+            self.params.stops = x;
+            if !x {
+                // No contact without stops (the discrete state stays consistent).
+                self.stop = 0;
+                self.reported_stop = 0;
+            }
         } else {
             self.params.relief = x;
         }
@@ -636,10 +945,16 @@ impl Model for Damper {
     fn check_inputs(&mut self) -> Result<(), String> {
         let d = self.derived()?;
         let (s, v) = (self.s_rel, self.v_rel);
-        match self.hot_at(&d, s, v) {
-            Ok((h, valve)) => {
+        let at = if d.plain {
+            self.hot_at(&d, s, v).map(|(h, valve)| (h, valve, 0))
+        } else {
+            self.hot_extended(&d, s, v)
+        };
+        match at {
+            Ok((h, valve, stop)) => {
                 self.hot = Some(h);
                 self.valve = valve;
+                self.stop = stop;
                 Ok(())
             }
             Err(why) => Err(self.refused(&d, why, s, v)),
@@ -665,6 +980,10 @@ impl Model for Damper {
         let Some(d) = self.derived.as_ref() else {
             return false;
         };
+        // The terms of D16 take the general path (the layer's slow path calls check_inputs).
+        if !d.plain {
+            return false;
+        }
         let Ok((h, valve)) = self.hot_at(d, x[0], x[1]) else {
             return false;
         };
@@ -724,12 +1043,35 @@ impl Model for Damper {
                 self.valve = valve;
                 self.hot = None;
             }
+            // The end stops (D17), in the same way: a contact begins at s_rel >= s_rebound_stop
+            // (s_rel <= -s_bump_stop) and ends only at s_rebound_stop*(1 - HYSTERESIS).
+            let p = &self.params;
+            let stop = if p.stops {
+                let s = self.s_rel;
+                let reb = if self.stop == 1 {
+                    s > p.s_rebound_stop * (1.0 - HYSTERESIS)
+                } else {
+                    s >= p.s_rebound_stop
+                };
+                let bump = if self.stop == -1 {
+                    s < -(p.s_bump_stop * (1.0 - HYSTERESIS))
+                } else {
+                    s <= -p.s_bump_stop
+                };
+                i32::from(reb) - i32::from(bump)
+            } else {
+                0
+            };
+            if stop != self.stop {
+                self.stop = stop;
+                self.hot = None;
+            }
         }
     }
 
     #[inline]
     fn has_event(&self) -> bool {
-        self.valve != self.reported_valve
+        self.valve != self.reported_valve || self.stop != self.reported_stop
     }
 
     fn describe_events(&self, time: f64) -> Vec<String> {
@@ -758,14 +1100,48 @@ impl Model for Damper {
                 which(new)
             ));
         }
+        let (old, new, s) = (self.reported_stop, self.stop, self.s_rel);
+        if old != new {
+            let p = &self.params;
+            let stop = |x: i32| {
+                if x > 0 {
+                    format!("rebound stop (s_rebound_stop = {} m)", p.s_rebound_stop)
+                } else {
+                    format!("bump stop (s_bump_stop = {} m)", p.s_bump_stop)
+                }
+            };
+            if old != 0 {
+                out.push(format!(
+                    "t = {time} s: {} contact ended (s_rel = {s} m)",
+                    stop(old)
+                ));
+            }
+            if new != 0 {
+                out.push(format!(
+                    "t = {time} s: {} contact began (s_rel = {s} m)",
+                    stop(new)
+                ));
+            }
+        }
         out
     }
 
     fn acknowledge_events(&mut self) {
         self.reported_valve = self.valve;
+        self.reported_stop = self.stop;
     }
 
-    fn set_input_derivative(&mut self, v: &Variable, order: i32, x: f64) {
+    fn set_input_derivative(&mut self, v: &Variable, order: i32, x: f64) -> Result<(), String> {
+        if is(v, Vr::UOrifice) {
+            // D18: u_orifice is held constant over a communication step (zero-order hold); a
+            // derivative of 0 says just that, any other is refused.
+            if x == 0.0 {
+                return Ok(());
+            }
+            return Err(format!(
+                "derivative of order {order} of input u_orifice, {x} 1/s^{order}, is not supported: u_orifice is held constant over a communication step (docs/model.md D18); allowed value 0 (set the new u_orifice at the next communication point)"
+            ));
+        }
         let slot = if is(v, Vr::SRel) {
             &mut self.ds
         } else {
@@ -773,6 +1149,7 @@ impl Model for Damper {
         };
         slot[(order - 1) as usize] = x;
         self.held = self.derivatives_zero();
+        Ok(())
     }
 
     #[inline]
@@ -835,8 +1212,28 @@ impl Model for Damper {
         }
         let (g, o) = self.full()?;
         let p = self.params;
+        if is(known, Vr::UOrifice) {
+            // D18: the chain rule through c, λ, α, (p12)_o and v_open (the valve held).
+            let d = self.derived()?;
+            let v = self.v_rel;
+            let (dp12, dp32, dfd) = physics::damping_du(&p, &d, v, self.valve);
+            return Ok(match unknown.vr {
+                x if x == Vr::F as u32 || x == Vr::FRod as u32 || x == Vr::FDamp as u32 => dfd,
+                x if x == Vr::P12 as u32 => dp12,
+                x if x == Vr::P32 as u32 => dp32,
+                x if x == Vr::Beta as u32 && v != 0.0 => dfd / (d.two_sqrt_mk * v),
+                x if x == Vr::LossPower as u32 => dfd * v,
+                _ => 0.0,
+            });
+        }
+        // The end-stop force in the current contact (D17; 0 without stops).
+        let (_, dstop) = physics::stop_force(&p, self.s_rel, self.stop_now());
         let (ps, pv) = match unknown.vr {
-            x if x == Vr::F as u32 || x == Vr::FRod as u32 => (g.df_gas_ds(&p), o.df_damp_dv),
+            x if x == Vr::F as u32 || x == Vr::FRod as u32 => {
+                (g.df_gas_ds(&p) + dstop, o.df_damp_dv + o.df_fric_dv)
+            }
+            x if x == Vr::FStop as u32 => (dstop, 0.0),
+            x if x == Vr::FFric as u32 => (0.0, o.df_fric_dv),
             x if x == Vr::FGas as u32 => (g.df_gas_ds(&p), 0.0),
             x if x == Vr::FDamp as u32 => (0.0, o.df_damp_dv),
             x if x == Vr::P12 as u32 => (0.0, o.dp12_dv),
@@ -938,6 +1335,27 @@ impl Model for Damper {
             out.extend_from_slice(&x.to_le_bytes());
         }
         out.extend_from_slice(&p.relief_setting.to_le_bytes());
+        // Format 4: the parameters of D16, appended.
+        for x in [
+            p.c_ls_rebound,
+            p.c_ls_compression,
+            p.c_hs_rebound,
+            p.c_hs_compression,
+            p.f_friction,
+            p.v_friction,
+        ] {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+        // Format 5: the end stops of D17, appended: the contact, the reported contact, the
+        // `stops` flag, the four parameters.
+        out.extend_from_slice(&self.stop.to_le_bytes());
+        out.extend_from_slice(&self.reported_stop.to_le_bytes());
+        out.push(u8::from(p.stops));
+        for x in [p.s_rebound_stop, p.s_bump_stop, p.k_stop, p.k3_stop] {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+        // Format 6: the control input u_orifice of D18, appended.
+        out.extend_from_slice(&p.u_orifice.to_le_bytes());
     }
 
     fn decode(b: &[u8]) -> Result<Self, String> {
@@ -965,11 +1383,26 @@ impl Model for Damper {
             a.copy_from_slice(&b[STATE_DIR_AT + 8 * i..STATE_DIR_AT + 8 * i + 8]);
             f64::from_le_bytes(a)
         };
+        // The parameters of D16, after the relief selector.
+        let e = |i: usize| {
+            let at = STATE_EXT_AT + 8 * i;
+            let mut a = [0u8; 8];
+            a.copy_from_slice(&b[at..at + 8]);
+            f64::from_le_bytes(a)
+        };
+        // The end stops of D17, after the parameters of D16.
+        let st = |i: usize| {
+            let at = STATE_STOP_AT + 9 + 8 * i;
+            let mut a = [0u8; 8];
+            a.copy_from_slice(&b[at..at + 8]);
+            f64::from_le_bytes(a)
+        };
         let flags = b[at + 4];
         let tracking = b[at + 13];
-        if flags > 3 || tracking > 1 {
+        let stops = b[STATE_STOP_AT + 8];
+        if flags > 3 || tracking > 1 || stops > 1 {
             return Err(format!(
-                "the state holds invalid flags {flags:#x}, {tracking:#x}"
+                "the state holds invalid flags {flags:#x}, {tracking:#x}, {stops:#x}"
             ));
         }
         let params = Params {
@@ -999,6 +1432,22 @@ impl Model for Damper {
             a1_scale_compression: g(5),
             a2_scale_rebound: g(6),
             a2_scale_compression: g(7),
+            c_ls_rebound: e(0),
+            c_ls_compression: e(1),
+            c_hs_rebound: e(2),
+            c_hs_compression: e(3),
+            f_friction: e(4),
+            v_friction: e(5),
+            stops: stops == 1,
+            s_rebound_stop: st(0),
+            s_bump_stop: st(1),
+            k_stop: st(2),
+            k3_stop: st(3),
+            u_orifice: {
+                let mut a = [0u8; 8];
+                a.copy_from_slice(&b[STATE_U_AT..STATE_U_AT + 8]);
+                f64::from_le_bytes(a)
+            },
         };
         let d = Damper {
             params,
@@ -1010,6 +1459,8 @@ impl Model for Damper {
             energy: f(20),
             valve: i32_at(at + 5),
             reported_valve: i32_at(at + 9),
+            stop: i32_at(STATE_STOP_AT),
+            reported_stop: i32_at(STATE_STOP_AT + 4),
             tracking: tracking == 1,
             derived: None,
             hot: None,
