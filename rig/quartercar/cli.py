@@ -10,6 +10,8 @@ fullcar          full (7-DOF) or half car on a random road, an event or a CSV ro
 road             write an ISO 8608 random road (or an event) as a distance-based CSV
 kpi              ride/road-holding KPIs of damper cases over speeds (Dask sweep) into one CSV
 vehicle-figures  full-car figures: acceleration PSD, KPIs against speed, comfort/road-holding trade-off
+dyno             damper-dyno test of the FMU: force-velocity characteristic and work diagrams (CSV + figure)
+fit              damping parameters fitted to a measured force-velocity curve (-> SSP 1.0 .ssv)
 
 Damper parameters (--set NAME=VALUE, case specs) are the FMU's, read from its modelDescription;
 vehicle parameters are the vehicle model's fields (--set m_s=400); see docs/rig.md, docs/vehicle.md.
@@ -356,6 +358,8 @@ def main(argv=None):
 
     from .vehicle_cli import add_subcommands
     add_subcommands(sub, _damper_args, _dask_args)
+    from .dyno_cli import add_subcommands as add_dyno_fit
+    add_dyno_fit(sub, _damper_args)  # dyno, fit
 
     args = ap.parse_args(argv)
     return args.func(args)

@@ -74,6 +74,10 @@ class Settings:
         return tuple((g, tuple(sorted(kv.items()))) for g, kv in self.corners.items())
 
 
+def _raise(msg):
+    raise CliError(msg)
+
+
 def _items_from_preset(name):
     from .locate import find_preset
     from .ssv import SsvError, read_ssv
@@ -91,7 +95,11 @@ def resolve(args, fmu: str, vehicle_cls=None, corners: bool = False) -> Settings
     vfields = _vehicle_fields(vehicle_cls) if vehicle_cls is not None else {}
     items = []
     if getattr(args, "preset", None):
-        items += _items_from_preset(args.preset)
+        from . import axle_presets
+        if axle_presets.is_axle_spec(args.preset):  # front=car_front,rear=car_rear (axle_presets.py)
+            items += axle_presets.items(args.preset, corners, _raise, _items_from_preset)
+        else:
+            items += _items_from_preset(args.preset)
     for it in getattr(args, "set", None) or []:
         k, eq, v = it.partition("=")
         if not eq:
