@@ -18,7 +18,7 @@ from fmpy.ssp.ssd import read_ssv as fmpy_read_ssv
 
 from quartercar import presets
 
-EXPECTED = ["car_front", "car_front_symmetric", "paper_conventional_n2", "paper_conventional_n4",
+EXPECTED = ["car_front", "car_front_symmetric", "car_rear", "paper_conventional_n2", "paper_conventional_n4",
             "paper_conventional_n6", "paper_modified_nu0.7", "paper_modified_nu1.0",
             "paper_modified_nu1.5"]
 
@@ -91,7 +91,8 @@ def test_the_reader_refuses_malformed_files(tmp_path):
 
 def damper_formulas(p, s, v):
     """f_damp and f_gas of docs/model.md, eqs. (3)-(11), (15) and the split form (D7), with the
-    orifice areas and the relief setting of the direction of motion (D15)."""
+    orifice areas and the relief setting of the direction of motion (D15) and the low-speed damping
+    and blow-off slope of D16 (f_fric is a separate output, not in f_damp)."""
     n, rho = p["n"], p["rho"]
     d = "rebound" if v > 0 else "compression"
     a1, a2 = p["a1"] * p[f"a1_scale_{d}"], p["a2"] * p[f"a2_scale_{d}"]
@@ -101,13 +102,17 @@ def damper_formulas(p, s, v):
     limit = {1: p["nu"] * p["k"] * p["X_i"] / alpha,                              # (15)
              2: p[f"p_relief_{d}"],
              3: p[f"F_relief_{d}"] / alpha}[p["reliefSetting"]]
-    p12 = c * v * abs(v)
+    b = p[f"c_ls_{d}"] / alpha
+    p12 = c * v * abs(v) + b * v                                                  # D16: + (c_ls/alpha) v
+    v_open = (math.sqrt(b * b + 4 * c * limit) - b) / (2 * c)                     # c v^2 + b v = limit
+    chs, u, sg = p[f"c_hs_{d}"], abs(v), math.copysign(1, v)
     if not p["relief"] or abs(p12) < limit:
-        f_damp = p["A_P"] * p12 + p["A_R"] * c_foot * v * abs(v)                  # (2), = alpha*p12
+        f_damp = alpha * p12                                                      # (2), = A_P p12 + A_R p32
     elif p["reliefSplit"]:
-        f_damp = p["A_P"] * limit * math.copysign(1, v) + p["A_R"] * c_foot * v * abs(v)
+        f_damp = (p["A_P"] * sg * min(abs(p12), limit + chs / p["A_P"] * (u - v_open))
+                  + p["A_R"] * (c_foot / c) * p12)
     else:
-        f_damp = alpha * limit * math.copysign(1, v)                             # (11)
+        f_damp = alpha * sg * min(abs(p12), limit + chs / alpha * (u - v_open))   # (11) with c_hs
     vol = p["V0"] + p["A_R"] * s
     f_gas = (vol ** p["gamma"] - p["V0"] ** p["gamma"]) / vol ** p["gamma"] * p["p0"] * p["A_R"]  # (5), (7)
     return f_damp, f_gas
@@ -162,31 +167,77 @@ def test_headline_numbers(hd_fmu_path):
     assert car[2] == -car[0] and car[3] == -car[1]
 
 
-def test_the_asymmetric_car_damper_hits_its_targets(hd_fmu_path):
-    """car_front (presets/README.md): rebound 1.0 kN at its knee (0.150 m/s, the rebound valve's
-    opening force F_relief_rebound) and 1.8 kN at 1 m/s, compression 0.40 kN at 0.120 m/s and
-    0.80 kN at 1 m/s; rebound 2-2.5x compression at 0.5 m/s. The targets are round numbers;
-    a1, a2 and the scales are rounded to 3 digits, hence 0.3 %."""
-    p = presets.load_preset("car_front")
-    vs = [0.05, 0.1, 0.5, 1.0, -0.05, -0.1, -0.5, -1.0]
-    res = simulate(hd_fmu_path, p, [(0.0, v) for v in vs])
+# presets/README.md, "car_front and car_rear": the documented targets per direction:
+# (c_ls [N s/m], knee v_o [m/s], opening force F_o [N], F at 1 m/s [N], foot-orifice term Q_foot [N s^2/m^2])
+CAR_TARGETS = {
+    "car_front": {"rebound": (5000.0, 0.130, 750.0, 1400.0, 60.0),
+                  "compression": (2000.0, 0.100, 230.0, 600.0, 40.0)},
+    "car_rear": {"rebound": (4000.0, 0.150, 700.0, 1250.0, 60.0),
+                 "compression": (1500.0, 0.120, 210.0, 480.0, 40.0)},
+}
+# the documented forces at 0.5 m/s (rebound, compression)
+CAR_AT_05 = {"car_front": (1015.0, -386.0), "car_rear": (916.0, -319.0)}
+
+
+@pytest.mark.parametrize("name", sorted(CAR_TARGETS))
+def test_the_car_dampers_hit_their_targets(name, hd_fmu_path):
+    """car_front / car_rear (presets/README.md): every number of the preset derived again from the
+    documented targets (the split form above the knee: A_P*(p12)_o + c_hs*(v - v_o) + A_R*lam*p12_raw,
+    below it c_ls*v + Q*v^2), then the FMU's forces against the targets. a1, a2, the scales and
+    c_hs are rounded to 3 digits in the file, hence 0.5 %."""
+    p = presets.load_preset(name)
+    assert p["reliefSetting"] == 3 and p["relief"] and p["reliefSplit"] and p["F_friction"] == 0.0
+    rho, ap, ar = p["rho"], p["A_P"], p["A_R"]
+    derived = {}
+    for d, (cls, vo, fo, f1, qf) in CAR_TARGETS[name].items():
+        q = (fo - cls * vo) / vo ** 2                  # F_o = c_ls v_o + Q v_o^2
+        a2 = ar * math.sqrt(rho * ar / (2 * p["Cd2"] ** 2 * qf))     # Q_foot = A_R rho/(2 Cd2^2) (A_R/a2)^2
+        c = (q - qf) / ap                              # Q = A_P c + Q_foot
+        a1 = ap / (p["n"] * p["Cd1"]) * math.sqrt(rho / (2 * c))    # c = rho/(2 n^2 Cd1^2) (A_P/a1)^2
+        alpha = ap * q / (q - qf)
+        chs = (f1 - fo * ap / alpha - qf - (1 - ap / alpha) * cls) / (1 - vo)
+        derived[d] = (a1, a2, chs, fo / alpha)
+        assert p[f"c_ls_{d}"] == cls and p[f"F_relief_{d}"] == fo
+        assert p[f"c_hs_{d}"] == pytest.approx(chs, rel=5e-3)
+        assert p[f"p_relief_{d}"] == pytest.approx(fo / alpha, rel=5e-4)
+    assert p["a1"] == pytest.approx(derived["rebound"][0], rel=5e-3)
+    assert p["a2"] == pytest.approx(derived["rebound"][1], rel=5e-3)
+    assert p["a1_scale_rebound"] == 1.0 and p["a2_scale_rebound"] == 1.0
+    assert p["a1"] * p["a1_scale_compression"] == pytest.approx(derived["compression"][0], rel=1e-2)
+    assert p["a2"] * p["a2_scale_compression"] == pytest.approx(derived["compression"][1], rel=1e-2)
+    vs = [0.01, 0.05, 0.1, 0.5, 1.0, -0.01, -0.05, -0.1, -0.5, -1.0]
+    res = simulate(hd_fmu_path, p, [(0.0, v) for v in vs], extra=["valve"])
     f = dict(zip(vs, res["f_damp"][1:]))
     for v in vs:   # the FMU against the formulas written out above
         assert f[v] == pytest.approx(damper_formulas(p, 0.0, v)[0], rel=1e-9)
-    assert f[1.0] == pytest.approx(1800, rel=3e-3) and f[-1.0] == pytest.approx(-800, rel=3e-3)
-    assert f[0.5] == pytest.approx(1186, rel=3e-3) and f[-0.5] == pytest.approx(-495.7, rel=3e-3)
-    assert 2.0 < f[0.5] / -f[-0.5] < 2.5
-    # the valves open where f_damp reaches the opening forces (eq. 3 reaches (p12)_o)
-    def knee(d):
-        a1, a2 = p["a1"] * p[f"a1_scale_{d}"], p["a2"] * p[f"a2_scale_{d}"]
-        c = p["rho"] / (2 * p["n"] ** 2 * p["Cd1"] ** 2) * (p["A_P"] / a1) ** 2
-        c_foot = p["rho"] / (2 * p["Cd2"] ** 2) * (p["A_R"] / a2) ** 2
-        return math.sqrt(p[f"F_relief_{d}"] / (p["A_P"] * c + p["A_R"] * c_foot))
-    assert knee("rebound") == pytest.approx(0.150, rel=3e-3)
-    assert knee("compression") == pytest.approx(0.120, rel=3e-3)
-    kr, kc = knee("rebound"), knee("compression")
-    res = simulate(hd_fmu_path, p, [(0.0, 1.001 * kr), (0.0, 0.999 * kr), (0.0, -1.001 * kc),
-                                    (0.0, -0.999 * kc)], extra=["valve"])
-    assert list(res["valve"][1:]) == [1, 0, -1, 0]
-    fk = res["f_damp"][1:]
-    assert fk[0] == pytest.approx(1000.0, rel=3e-3) and fk[2] == pytest.approx(-400.0, rel=3e-3)
+    for d, sg in (("rebound", 1), ("compression", -1)):
+        cls, vo, fo, f1, qf = CAR_TARGETS[name][d]
+        assert f[sg * 1.0] == pytest.approx(sg * f1, rel=5e-3)
+        assert f[sg * 0.01] == pytest.approx(sg * (cls * 0.01 + (fo - cls * vo) / vo ** 2 * 1e-4), rel=5e-3)
+    # 0.5 m/s from the targets (above the knee) and the documented values there; compression a third to a half of rebound (0.5 and 1 m/s)
+    for d, sg in (("rebound", 1), ("compression", -1)):
+        cls, vo, fo, f1, qf = CAR_TARGETS[name][d]
+        _, _, chs, po = derived[d]
+        ratio = po * ap / fo          # A_P/alpha
+        f05 = fo * ratio + chs * (0.5 - vo) + qf * 0.25 + (1 - ratio) * cls * 0.5
+        assert f[sg * 0.5] == pytest.approx(sg * f05, rel=5e-3)
+    assert f[0.5] == pytest.approx(CAR_AT_05[name][0], abs=1.5) and f[-0.5] == pytest.approx(CAR_AT_05[name][1], abs=1.5)
+    for v in (0.5, 1.0):
+        assert 1 / 3 <= -f[-v] / f[v] <= 1 / 2
+    # linear at low speed: the secant slope at 0.01 m/s is the c_ls within 2 %
+    assert f[0.01] / 0.01 == pytest.approx(p["c_ls_rebound"], rel=0.02)
+    # the valves open at the documented knees (within the 3-digit rounding), where f_damp = F_o
+    for d, sg in (("rebound", 1), ("compression", -1)):
+        cls, vo, fo, f1, qf = CAR_TARGETS[name][d]
+        r = simulate(hd_fmu_path, p, [(0.0, sg * 1.005 * vo), (0.0, sg * 0.995 * vo)], extra=["valve"])
+        assert list(r["valve"][1:]) == [sg, 0]
+        assert abs(r["f_damp"][1]) == pytest.approx(fo, rel=5e-3)
+    # digressive: the slope above the knee is below a sixth of the slope just below it
+    h = 1e-4
+    for d, sg in (("rebound", 1), ("compression", -1)):
+        vo = CAR_TARGETS[name][d][1]
+        r = simulate(hd_fmu_path, p, [(0.0, sg * (0.99 * vo - h)), (0.0, sg * 0.99 * vo),
+                                      (0.0, sg * 1.5 * vo), (0.0, sg * (1.5 * vo + h))])
+        k_below = abs(r["f_damp"][2] - r["f_damp"][1]) / h
+        k_above = abs(r["f_damp"][4] - r["f_damp"][3]) / h
+        assert k_above < k_below / 6, (d, k_below, k_above)
