@@ -49,3 +49,20 @@ def items(text: str, corners: bool, error, load) -> list:
         for k, v, u, src in load(name):
             out.append((f"{group}.{k}", v, u, f"{src.rstrip(':')} ({group}):"))
     return out
+
+
+def check_case(spec: str, args, st, fmu, error):
+    """With presets per axle/corner, a given case (``mod:n=2,nu=1.0``) that sets a parameter to another
+    value than a corner's preset (or ``--set GROUP.NAME``) is refused: those corners would silently
+    not be the case's damper. The kind's ``relief`` counts (``conv`` = relief false)."""
+    if not is_axle_spec(getattr(args, "preset", None)):
+        return
+    from .cli_support import Settings, parse_case
+    _, own = parse_case(spec, Settings(), fmu)
+    for group, kv in st.corners.items():
+        for k, v in own.items():
+            if k in kv and kv[k] != v:
+                error(f"--case {spec} sets {k}={str(v).lower() if isinstance(v, bool) else v} but the {group} "
+                      f"corners have {k}={str(kv[k]).lower() if isinstance(kv[k], bool) else kv[k]} from --preset "
+                      f"{args.preset} (or --set {group}.{k}); give a case that agrees (e.g. "
+                      f"{'mod' if kv.get('relief', True) else 'conv'}) or leave {k} out of it")

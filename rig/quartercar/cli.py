@@ -72,7 +72,9 @@ def _damper_args(p, vehicle_help="m_s=400"):
                    help="FMU parameter (any of its modelDescription, e.g. reliefSplit=true, k=160000) or vehicle "
                         f"parameter (e.g. {vehicle_help}) for every case (repeatable)")
     p.add_argument("--preset", default=None, metavar="NAME",
-                   help="parameter set presets/NAME.ssv (SSP 1.0 parameter values; or a path to an .ssv); --set wins")
+                   help="parameter set presets/NAME.ssv (SSP 1.0 parameter values; or a path to an .ssv); --set wins; "
+                        "the full-car commands also take one per axle or corner: front=NAME,rear=NAME or "
+                        "FL=NAME,FR=NAME,RL=NAME,RR=NAME")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 

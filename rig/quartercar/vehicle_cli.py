@@ -56,10 +56,17 @@ def _road_spec(args, speed, t_end):
 def _cases(args, st, fmu):
     from .vehicle_study import VehicleCase
     out = []
+    from . import axle_presets
     for spec in args.case or ["mod:n=2,nu=1.0"]:
+        if args.case:  # a given case against --preset front=...,rear=... (the default case gives way)
+            axle_presets.check_case(spec, args, st, fmu, _raise)
         name, kw = parse_case(spec, st, fmu)
         out.append(VehicleCase(name, tuple(sorted(kw.items())), st.corner_tuple(), tuple(sorted(st.vehicle.items()))))
     return out
+
+
+def _raise(msg):
+    raise CliError(msg)
 
 
 def _vehicle_settings(args):

@@ -236,3 +236,65 @@ def test_fit_bad_options(hd_fmu_path, capsys, tmp_path):
     err = _err(capsys, base + ["--data", data, "--set", "rho=-1"])
     assert "rho=-1" in err and "range" in err
     assert not (tmp_path / "o.ssv").exists()
+
+
+# ---- presets per axle / corner on the full-car commands ----------------------------------------
+def _vehicle_cases(hd_fmu_path, argv):
+    import argparse
+    from quartercar import vehicle_cli
+    from quartercar.cli import _damper_args
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--case", action="append")
+    ap.add_argument("--half", action="store_true")
+    _damper_args(ap)
+    args = ap.parse_args(argv + ["--fmu", str(hd_fmu_path)])
+    st = vehicle_cli._vehicle_settings(args)
+    return vehicle_cli._cases(args, st, args.fmu)
+
+
+def test_preset_per_axle_and_corner(hd_fmu_path):
+    front, rear = load_preset("car_front"), load_preset("car_rear")
+    (case,) = _vehicle_cases(hd_fmu_path, ["--preset", "front=car_front,rear=car_rear", "--set", "rear.nu=1.2"])
+    car = case.make_car()
+    for c, p in zip(car.corners, case.corner_params(car)):
+        want = dict(front if c.name.startswith("F") else rear)
+        if c.name.startswith("R"):
+            want["nu"] = 1.2           # --set GROUP.NAME wins over the group's preset
+        for k, v in want.items():
+            assert p.get(k) == v, (c.name, k)
+    (case,) = _vehicle_cases(hd_fmu_path, ["--preset", "FL=car_front,FR=car_rear,RL=car_rear,rr=car_front"])
+    names = {c.name: p for c, p in zip(case.make_car().corners, case.corner_params())}
+    assert names["FL"].get("c_ls_rebound") == front["c_ls_rebound"]
+    assert names["FR"].get("c_ls_rebound") == rear["c_ls_rebound"]
+    assert names["RR"].get("F_relief_rebound") == front["F_relief_rebound"]
+    (case,) = _vehicle_cases(hd_fmu_path, ["--half", "--preset", "F=car_front,R=car_rear"])
+    ps = case.corner_params()
+    assert ps[0].get("a1") == front["a1"] and ps[1].get("a1") == rear["a1"]
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--preset", "front=car_front,back=car_rear"], ["--preset front=car_front,back=car_rear", "unknown group 'back'",
+                                                     "front=NAME,rear=NAME"]),
+    (["--preset", "front=car_front,front=car_rear"], ["front is given twice"]),
+    (["--preset", "front=car_front,FL=car_rear"], ["per axle or per corner, not both"]),
+    (["--preset", "front=,rear=car_rear"], ["'front=' is not GROUP=PRESET"]),
+    (["--preset", "front=car_front,rear=no_such"], ["preset 'no_such' not found", "available"]),
+    (["--preset", "front=car_front,rear=car_rear", "--case", "conv:n=2"],
+     ["--case conv:n=2 sets relief=false", "front corners have relief=true", "mod"]),
+    (["--preset", "front=car_front,rear=car_rear", "--case", "mod:n=4"], ["--case mod:n=4 sets n=4", "n=2"]),
+])
+def test_preset_per_axle_bad_input(hd_fmu_path, capsys, argv, words):
+    with pytest.raises(SystemExit) as e:
+        _vehicle_cases(hd_fmu_path, argv)
+    assert e.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    for w in words:
+        assert w in err, (w, err)
+
+
+def test_fullcar_runs_with_a_preset_per_axle(hd_fmu_path, tmp_path, capsys):
+    out = tmp_path / "fc.csv"
+    assert main(["fullcar", "--fmu", str(hd_fmu_path), "--preset", "front=car_front,rear=car_rear", "--road", "bump",
+                 "--time", "0.3", "--no-progress", "--out", str(out)]) == 0
+    assert out.stat().st_size > 0
