@@ -77,19 +77,22 @@ def main(argv=None):
     ax[1, 0].set_title("paper, modified: the relief knees (zoom)", fontsize=10)
     ax[1, 0].set_xlim(-0.05, 0.05)
     ax[1, 0].set_ylim(-60, 60)
+    style = {"car_front": ("k", 1.5), "car_rear": ("C2", 1.5), "car_front_symmetric": ("0.6", 1.0)}
     for n in car:
         v, fd = curves[n]
-        symmetric = n.endswith("symmetric")
-        ax[1, 1].plot(v, fd, label=n, color="0.6" if symmetric else "k", lw=1 if symmetric else 1.5)
-        if symmetric:
+        col, lw = style.get(n, ("C4", 1.0))
+        ax[1, 1].plot(v, fd, label=n, color=col, lw=lw)
+        if n != "car_front":
             continue
-        # the asymmetric preset: its forces at the reference velocities, both directions
-        for vv in (0.5, 1.0, -0.5, -1.0):
+        # the front damper: its forces at the reference velocities, both directions
+        for vv in (0.1, 0.5, 1.0, -0.1, -0.5, -1.0):
             fv = float(np.interp(vv, v, fd))
             ax[1, 1].plot([vv], [fv], "o", color="C3")
             ax[1, 1].annotate(f"{fv:.0f} N at {vv:g} m/s", (vv, fv), textcoords="offset points",
-                              xytext=(-125 if vv > 0 else 8, -3), fontsize=8)
-    ax[1, 1].set_title("car-sized front damper: rebound / compression (car_front)", fontsize=10)
+                              xytext=(8 if vv < 0 else (-10 if vv < 0.2 else -110), 6 if vv > 0 else -12),
+                              fontsize=8)
+    ax[1, 1].set_title("car-sized: car_front, car_rear (linear, then digressive)",
+                       fontsize=10)
     for a in ax.flat:
         a.grid(True, alpha=0.3)
         a.axhline(0, color="0.5", lw=0.5)
