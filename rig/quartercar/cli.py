@@ -10,6 +10,8 @@ fullcar          full (7-DOF) or half car on a random road, an event or a CSV ro
 road             write an ISO 8608 random road (or an event) as a distance-based CSV
 kpi              ride/road-holding KPIs of damper cases over speeds (Dask sweep) into one CSV
 vehicle-figures  full-car figures: acceleration PSD, KPIs against speed, comfort/road-holding trade-off
+dyno             damper-dyno test of the FMU: force-velocity characteristic and work diagrams (CSV + figure)
+fit              damping parameters fitted to a measured force-velocity curve (-> SSP 1.0 .ssv)
 
 Damper parameters (--set NAME=VALUE, case specs) are the FMU's, read from its modelDescription;
 vehicle parameters are the vehicle model's fields (--set m_s=400); see docs/rig.md, docs/vehicle.md.
@@ -103,7 +105,9 @@ def _damper_args(p, vehicle_help="m_s=400"):
                    help="FMU parameter (any of its modelDescription, e.g. reliefSplit=true, k=160000) or vehicle "
                         f"parameter (e.g. {vehicle_help}) for every case (repeatable)")
     p.add_argument("--preset", default=None, metavar="NAME",
-                   help="parameter set presets/NAME.ssv (SSP 1.0 parameter values; or a path to an .ssv); --set wins")
+                   help="parameter set presets/NAME.ssv (SSP 1.0 parameter values; or a path to an .ssv); --set wins; "
+                        "the full-car commands also take one per axle or corner: front=NAME,rear=NAME or "
+                        "FL=NAME,FR=NAME,RL=NAME,RR=NAME")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
@@ -446,6 +450,8 @@ def build_parser():
 
     from .vehicle_cli import add_subcommands
     add_subcommands(sub, _damper_args, _dask_args)
+    from .dyno_cli import add_subcommands as add_dyno_fit
+    add_dyno_fit(sub, _damper_args)  # dyno, fit
     return ap
 
 

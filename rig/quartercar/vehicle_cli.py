@@ -117,7 +117,10 @@ def _road_spec(args, speed, t_end, speeds_opt="--speed", time_opt="--time"):
 def _cases(args, st, fmu):
     from .vehicle_study import VehicleCase
     out = []
+    from . import axle_presets
     for spec in args.case or ["mod:n=2,nu=1.0"]:
+        if args.case:  # a given case against --preset front=...,rear=... (the default case gives way)
+            axle_presets.check_case(spec, args, st, fmu, _raise)
         name, kw = parse_case(spec, st, fmu)
         out.append((spec, VehicleCase(name, tuple(sorted(kw.items())), st.corner_tuple(),
                                       tuple(sorted(st.vehicle.items())))))
@@ -143,6 +146,10 @@ def _check_runs(args, st, specs, t_span, span_opt):
     check_dampers(args.fmu, checks, st, derived)
     for params in per_case:
         check_stiffness("FullCar", st, values, params, t_span, span_opt)
+
+
+def _raise(msg):
+    raise CliError(msg)
 
 
 def _vehicle_settings(args):
