@@ -99,7 +99,7 @@ def _commands(text):
     """Every `... -m quartercar <command> <args>` in a code span or a fenced block line."""
     lines = _CODE.findall(text) + [ln for ln in text.splitlines() if "-m quartercar" in ln]
     for ln in lines:
-        for m in re.finditer(r"-m quartercar\s+([\w-]+)((?:\s+(?!\||&&|;|#|>)[^\s|;&#>]+)*)", ln):
+        for m in re.finditer(r"-m quartercar\s+([\w-]+)((?:\s+(?!\||&&|;|#|>)[^\s|;&#>`]+)*)", ln):
             yield m.group(1), m.group(2).split()
 
 

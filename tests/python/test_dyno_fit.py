@@ -254,7 +254,7 @@ def _vehicle_cases(hd_fmu_path, argv):
 
 def test_preset_per_axle_and_corner(hd_fmu_path):
     front, rear = load_preset("car_front"), load_preset("car_rear")
-    (case,) = _vehicle_cases(hd_fmu_path, ["--preset", "front=car_front,rear=car_rear", "--set", "rear.nu=1.2"])
+    ((_, case),) = _vehicle_cases(hd_fmu_path, ["--preset", "front=car_front,rear=car_rear", "--set", "rear.nu=1.2"])
     car = case.make_car()
     for c, p in zip(car.corners, case.corner_params(car)):
         want = dict(front if c.name.startswith("F") else rear)
@@ -262,12 +262,12 @@ def test_preset_per_axle_and_corner(hd_fmu_path):
             want["nu"] = 1.2           # --set GROUP.NAME wins over the group's preset
         for k, v in want.items():
             assert p.get(k) == v, (c.name, k)
-    (case,) = _vehicle_cases(hd_fmu_path, ["--preset", "FL=car_front,FR=car_rear,RL=car_rear,rr=car_front"])
+    ((_, case),) = _vehicle_cases(hd_fmu_path, ["--preset", "FL=car_front,FR=car_rear,RL=car_rear,rr=car_front"])
     names = {c.name: p for c, p in zip(case.make_car().corners, case.corner_params())}
     assert names["FL"].get("c_ls_rebound") == front["c_ls_rebound"]
     assert names["FR"].get("c_ls_rebound") == rear["c_ls_rebound"]
     assert names["RR"].get("F_relief_rebound") == front["F_relief_rebound"]
-    (case,) = _vehicle_cases(hd_fmu_path, ["--half", "--preset", "F=car_front,R=car_rear"])
+    ((_, case),) = _vehicle_cases(hd_fmu_path, ["--half", "--preset", "F=car_front,R=car_rear"])
     ps = case.corner_params()
     assert ps[0].get("a1") == front["a1"] and ps[1].get("a1") == rear["a1"]
 
