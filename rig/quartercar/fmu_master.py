@@ -527,6 +527,7 @@ class CoSimulation:
         self._reader = damper.make_reader(self.record_names) if record else None
         self.traj = Trajectory(out_names=self.record_names)
         self.n_accepted = self.n_rejected = self.n_evals = self.n_kinks = 0
+        self._domain_failure = False  # whether the last failed stage left the gas volume's domain
         # v_rel values where the damper force is not smooth (relief valves opening): stepped onto
         self._kinks = sorted(damper.kinks()) if (kinks and hasattr(damper, "kinks")) else []
         self._k1 = self._deriv(self.t, self.y)
@@ -568,7 +569,6 @@ class CoSimulation:
         for i in range(1, 7):
             a = A[i]
             yi = [y[j] + h * sum(a[m] * ks[m][j] for m in range(i)) for j in rn]
-        self._domain_failure = False  # whether the last failed stage left the gas volume's domain
             try:
                 ks.append(self._deriv(t + C[i] * h, yi))
             except _StageFailure as e:
