@@ -621,9 +621,22 @@ class CoSimulation:
                 hi = mid
         return 0.5 * (lo + hi)
 
+    #: No-progress guard of :meth:`advance`: this many step attempts in a row that advance the time by
+    #: less than NO_PROGRESS_DT in all stop the integration (a step size pinned at its floor).
+    NO_PROGRESS_ATTEMPTS = 10000
+    NO_PROGRESS_DT = 1e-5
+
     def advance(self, t_end: float):
-        """Integrate up to exactly t_end (stepping onto road kinks and damper kinks)."""
+        """Integrate up to exactly t_end (stepping onto road kinks and damper kinks). Raises
+        RuntimeError when NO_PROGRESS_ATTEMPTS attempts advance less than NO_PROGRESS_DT."""
+        attempts, t_mark = 0, self.t
         while self.t < t_end - 1e-14 * max(1.0, abs(t_end)):
+            attempts += 1
+            if attempts >= self.NO_PROGRESS_ATTEMPTS:
+                if self.t - t_mark < self.NO_PROGRESS_DT:
+                    raise RuntimeError(f"no progress at t = {self.t:.6g} s: {attempts} step attempts advanced "
+                                       f"{self.t - t_mark:.3g} s (step size {self.h:.3g} s; too stiff a set-up?)")
+                attempts, t_mark = 0, self.t
             t, y, k1 = self.t, self.y, self._k1
             target = t_end
             while self._bps and self._bps[0] <= t + 1e-14:

@@ -169,6 +169,24 @@ def test_a_response_growing_until_the_gas_volume_closes_is_bottomed_out_not_fail
     assert C.has_no_steady_state(r) and math.isinf(C.bounded([r])[0]["T_vel_peak"])
 
 
+def test_an_integration_that_cannot_make_progress_stops_with_a_message(damper):
+    """A step size pinned at 1e-10 s (h_max) advances 1e-6 s in 10,000 attempts: the integration
+    stops with a message instead of running for hours."""
+    import time as _time
+    from quartercar.fmu_master import CoSimulation
+    from quartercar.model import Harmonic
+    p = modified(2, 1.0)
+    damper.configure(p)
+    sim = CoSimulation(QuarterCar(), Harmonic.from_hz(3.0, p.X_i), damper, h_max=1e-10)
+    t0 = _time.monotonic()
+    with pytest.raises(RuntimeError, match=r"no progress at t = .* 10000 step attempts advanced"):
+        sim.advance(1.0)
+    assert _time.monotonic() - t0 < 60 and 0.9e-6 < sim.t < 1.1e-6
+    sim2 = CoSimulation(QuarterCar(), Harmonic.from_hz(3.0, p.X_i), damper)
+    sim2.advance(1.0)  # an ordinary run is not stopped
+    assert sim2.t == pytest.approx(1.0, abs=1e-12)
+
+
 @pytest.mark.parametrize("nu,f_hz", [(0.7, 11.2), (1.0, 11.2), (1.5, 11.15)])
 def test_the_printed_forms_wheel_hop_points_end_with_a_status(fmu, nu, f_hz, tmp_path):
     """The three eq. (11) wheel-hop points that raised or failed on some CPUs: each ends with rc 0 and
