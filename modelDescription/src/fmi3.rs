@@ -356,9 +356,9 @@ fn leak_text(s: String) -> &'static str {
     Box::leak(s.into_boxed_str())
 }
 
-/// README.md's interface table in FMI 3.0 terms: the variables of the FMI 3.0
+/// The interface table in FMI 3.0 terms (docs/interface-tables.md): the variables of the FMI 3.0
 /// modelDescription.xml grouped by element, causality and variability (from the same table as
-/// the XML; `readme_shows_the_fmi3_interface_table` checks that README.md holds it).
+/// the XML; `docs_interface_tables_show_the_fmi3_interface_table` checks that docs/interface-tables.md holds it).
 pub fn interface_table3_markdown() -> String {
     let mut rows: Vec<(String, &'static str, Vec<String>)> = vec![(
         "`<Float64>` independent, continuous".into(),
@@ -439,13 +439,16 @@ mod tests {
     }
 
     #[test]
-    fn readme_shows_the_fmi3_interface_table() {
-        let readme =
-            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md")).unwrap();
+    fn docs_interface_tables_show_the_fmi3_interface_table() {
+        let doc = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../docs/interface-tables.md"
+        ))
+        .unwrap();
         let table = interface_table3_markdown();
         assert!(
-            readme.contains(&table),
-            "README.md's FMI 3.0 interface table is out of date; it must contain:\n{table}"
+            doc.contains(&table),
+            "docs/interface-tables.md's FMI 3.0 interface table is out of date; it must contain:\n{table}"
         );
     }
 

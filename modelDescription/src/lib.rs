@@ -577,7 +577,7 @@ fn html_escape(s: &str) -> String {
 }
 
 /// The damper's variable table as Markdown rows (used by the HTML page and checked against
-/// README.md).
+/// docs/interface-tables.md).
 pub fn variable_rows() -> Vec<[String; 8]> {
     variable_rows_of(Damper::INFO)
 }
@@ -607,7 +607,7 @@ pub fn variable_rows_of(info: &ModelInfo) -> Vec<[String; 8]> {
         .collect()
 }
 
-/// The damper's interface table in Markdown, as README.md shows it.
+/// The damper's interface table in Markdown, as docs/interface-tables.md shows it.
 pub fn interface_table_markdown() -> String {
     interface_table_markdown_of(Damper::INFO)
 }
@@ -734,13 +734,16 @@ mod tests {
     }
 
     #[test]
-    fn readme_shows_the_current_interface_table() {
-        let readme =
-            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md")).unwrap();
+    fn docs_interface_tables_show_the_current_interface_table() {
+        let doc = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../docs/interface-tables.md"
+        ))
+        .unwrap();
         let table = interface_table_markdown();
         assert!(
-            readme.contains(&table),
-            "README.md's interface table is out of date; it must contain:\n{table}"
+            doc.contains(&table),
+            "docs/interface-tables.md's FMI 2.0 interface table is out of date; it must contain:\n{table}"
         );
     }
 

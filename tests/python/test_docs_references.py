@@ -190,3 +190,42 @@ def test_the_checks_catch_a_stale_name(tmp_path, monkeypatch):
     assert any("no option --no-such-option" in c for c in cmds) and any("no-such-command" in c for c in cmds)
     assert bad_set_names(known={"nu", "m_s"}) == [f"{doc.relative_to(ROOT) if doc.is_relative_to(ROOT) else doc}: --set no_such_parameter="] or \
         any("no_such_parameter" in b for b in bad_set_names(known={"nu", "m_s"}))
+
+
+#: README.md starts a user in a page; the reference material lives in docs/ (issue 22).
+README_MAX_LINES = 320
+
+
+def readme_problems(readme: str, docs: list) -> list:
+    """What keeps README.md from being a one-page start: too long, or a docs/*.md file that its
+    docs index (the table under "## Documentation") does not link."""
+    bad = []
+    n = len(readme.splitlines())
+    if n > README_MAX_LINES:
+        bad.append(f"README.md has {n} lines, more than {README_MAX_LINES}")
+    if "\n## Documentation" not in readme:
+        return bad + ["README.md has no '## Documentation' index"]
+    index = readme.split("\n## Documentation", 1)[1].split("\n## ", 1)[0]
+    linked = set(re.findall(r"^\| \[[^\]]*\]\(docs/([^)#\s]+\.md)\) \| \S", index, flags=re.M))
+    for name in docs:
+        if name not in linked:
+            bad.append(f"README.md's docs index does not name docs/{name}")
+    for name in sorted(linked - set(docs)):
+        bad.append(f"README.md's docs index names docs/{name}, which does not exist")
+    return bad
+
+
+def test_readme_is_a_page_and_indexes_every_doc():
+    docs = sorted(p.name for p in (ROOT / "docs").glob("*.md"))
+    assert len(docs) >= 10
+    assert readme_problems((ROOT / "README.md").read_text(), docs) == []
+
+
+def test_readme_check_catches_a_long_readme_and_an_unindexed_doc():
+    index = "# X\n\n## Documentation\n\n| doc | what |\n|---|---|\n| [docs/a.md](docs/a.md) | the a |\n"
+    assert readme_problems(index, ["a.md"]) == []
+    assert readme_problems(index, ["a.md", "b.md"]) == ["README.md's docs index does not name docs/b.md"]
+    assert readme_problems(index, []) == ["README.md's docs index names docs/a.md, which does not exist"]
+    long = index + "line\n" * README_MAX_LINES
+    assert readme_problems(long, ["a.md"]) == [f"README.md has {len(long.splitlines())} lines, more than {README_MAX_LINES}"]
+    assert readme_problems("# X\n", ["a.md"]) == ["README.md has no '## Documentation' index"]

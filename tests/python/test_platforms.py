@@ -266,10 +266,10 @@ def test_win64_architecture_os_version_and_system_dlls(release):
     dlls = {n.lower() for n in re.findall(r"DLL Name: (\S+)", out_of([tool("llvm-objdump"), "-p", path]))}
     assert dlls and dlls <= WINDOWS_SYSTEM_DLLS, sorted(dlls - WINDOWS_SYSTEM_DLLS)
     assert not any(n.startswith(("libgcc", "libstdc", "libwinpthread")) for n in dlls)
-    # the README's list of the DLL's dependencies is the list of what it imports
-    readme = (pathlib.Path(__file__).resolve().parents[2] / "README.md").read_text()
-    listed = re.search(r"The DLL needs only Windows' own DLLs \(([^)]*)\)", " ".join(readme.split()))
-    assert listed, "README: the sentence listing the DLL's dependencies is gone"
+    # docs/platforms.md's list of the DLL's dependencies is the list of what it imports
+    doc = (pathlib.Path(__file__).resolve().parents[2] / "docs" / "platforms.md").read_text()
+    listed = re.search(r"The DLL needs only Windows' own DLLs \(([^)]*)\)", " ".join(doc.split()))
+    assert listed, "docs/platforms.md: the sentence listing the DLL's dependencies is gone"
     assert {n.strip() + ".dll" for n in listed.group(1).split(",")} == dlls, (listed.group(1), sorted(dlls))
 
 

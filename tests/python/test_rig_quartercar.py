@@ -2,7 +2,7 @@
 
 * accuracy: the FMU-coupled rig against the independent reference (quartercar.reference: its own
   vehicle equations, road inputs and damper formulas, scipy solve_ivp, periodic orbit by Newton
-  shooting), to about 3x the accuracy README reports; a planted fault in the rig's vehicle
+  shooting), to about 3x the accuracy docs/results.md reports; a planted fault in the rig's vehicle
   equations (damper force on the sprung mass halved) is shown to be caught;
 * the paper's claims, one test each, with the measured numbers in its assertion message; claims
   our model does not reproduce are strict xfails that only that claim's AssertionError satisfies;
@@ -31,10 +31,10 @@ from quartercar.sweep import (bottomed_out_points, by_case, conventional, failed
 from quartercar.figures import quartercar_cases, bump_cases
 from quartercar.transmissibility import steady_state
 
-# About 3x the accuracy README reports (measured by these tests, numbers in README "Quarter-car rig"):
-TOL_TRANSMISSIBILITY = 2e-3  # README: within 7.2e-4 relative
-TOL_SDOF = 2.5e-4  # README: SDOF transmissibility and p12 within 8.1e-5
-TOL_BUMP = 1e-4  # README: bump peaks within 3.3e-5
+# About 3x the accuracy docs/results.md reports (measured by these tests, numbers in its "The quarter-car rig"):
+TOL_TRANSMISSIBILITY = 2e-3  # docs/results.md: within 7.2e-4 relative
+TOL_SDOF = 2.5e-4  # docs/results.md: SDOF transmissibility and p12 within 8.1e-5
+TOL_BUMP = 1e-4  # docs/results.md: bump peaks within 3.3e-5
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
@@ -390,10 +390,11 @@ def test_same_up_to_last_digit_compares_what_it_should():
 
 
 def test_docs_claims_md_matches_the_cli(claims_data):
-    """docs/claims.md (header, the side-by-side table and every column's numbers) and the README's
-    claims table and counts are what `python -m quartercar claims` writes: every verdict (and its
-    mark of a claim resting on points without a steady response) exactly, every number of the
-    other claims within one unit of its last digit; the marked claims' numbers are the last window
+    """docs/claims.md (header, the side-by-side table and every column's numbers), the claims table
+    and counts of docs/results.md and the counts in README.md's headline results are what
+    `python -m quartercar claims` writes: every verdict (and its mark of a claim resting on points
+    without a steady response) exactly, every number of the other claims within one unit of its
+    last digit; the marked claims' numbers are the last window
     of a response that is not steady, which differ between CPUs, so only their verdicts are compared."""
     results = claims_data[2]
     want = C.side_by_side(results, C.side_by_side_header(CLI_FREQS, {})).splitlines()
@@ -415,15 +416,18 @@ def test_docs_claims_md_matches_the_cli(claims_data):
         assert dh == wh and dt == wt, f"{regen}: claim {i}, {section} (its verdicts)"
         assert (section, i) in marked or _same_up_to_last_digit(dm, wm), f"{regen}: claim {i}, {section}"
     assert docs[len(want):len(want) + 2] == ["", C.NOTES_MARK], "the hand-written notes follow the generated part"
-    readme = (pathlib.Path(ROOT) / "README.md").read_text()
-    section = readme.split("### The paper's claims against our model", 1)[1].split("\n## ", 1)[0]
+    results_md = (pathlib.Path(ROOT) / "docs" / "results.md").read_text()
+    section = results_md.split("## The paper's claims against our model", 1)[1].split("\n## ", 1)[0]
     summary = _table(docs[:docs.index(next(ln for ln in docs if ln.startswith("## ")))])
     assert len(summary) == len(CLAIM_KEYS) + 1
-    assert _table(section.splitlines()) == summary, "README's claims table differs from docs/claims.md"
+    assert _table(section.splitlines()) == summary, "docs/results.md's claims table differs from docs/claims.md"
     n = C.counts(results)
     prose = " ".join(section.split())
+    readme = (pathlib.Path(ROOT) / "README.md").read_text()
+    headline = " ".join(readme.split("## Headline results", 1)[1].split("\n## ", 1)[0].split())
     for form, title, _ in C.FORMS:
         assert f"{title}: {n[form]} of {len(CLAIM_KEYS)}" in prose, (form, n[form])
+        assert f"{title}: {n[form]} of {len(CLAIM_KEYS)}" in headline, ("README", form, n[form])
 
 
 @pytest.mark.parametrize("setting", ["reliefSplit=false", "k=160000", "relief=true"])
