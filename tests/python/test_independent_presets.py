@@ -4,9 +4,11 @@ own values.
 
 1. Each presets/*.ssv holds the values presets/README.md documents (read here with ElementTree,
    and through the rig's reader), every parameter of the FMU, nothing else.
-2. The car-sized presets' documented derivation, redone from its stated targets: the geometry
-   from bore and rod diameters, the foot and piston orifice coefficients and areas from the
-   forces at the knee and at 1 m/s, the opening pressures F/alpha, X_i from (p12)_o.
+2. The car-sized presets' documented derivation, redone from their stated targets: the geometry
+   from bore and rod diameters; car_front_symmetric's orifices from the forces at the knee and at
+   1 m/s, X_i from (p12)_o; car_front's and car_rear's orifices, blow-off slopes and opening
+   pressures from their low-speed damping, knees, opening forces, forces at 1 m/s and foot
+   coefficients.
 3. The documented forces, valve-opening velocities, caps and gas numbers (presets/README.md,
    README, docs/model.md) from the typed records, and the FMU given each .ssv reproduces them.
 """
@@ -95,32 +97,58 @@ def test_car_front_symmetric_is_solved_from_its_targets():
     assert (round(fs[1] / (0.1 * 6325), 2), round(fs[3] / (0.5 * 6325), 2)) == (0.48, 0.25)
 
 
-def test_car_front_is_solved_from_its_targets():
-    """Targets: rebound 1000 N at the knee 0.150 m/s and 1800 N at 1 m/s, compression 400 N at
-    0.120 m/s and 800 N at 1 m/s (presets/README.md); areas rounded to 3 digits."""
-    p = ID.PRESETS["car_front"]
-    fr, pr, a1r, a2r = _areas_from_targets(1000.0, 0.150, 1800.0)
-    fc, pc, a1c, a2c = _areas_from_targets(400.0, 0.120, 800.0)
-    assert (round(fr), round(fc)) == (818, 406)
-    assert a1r == pytest.approx(p["a1"], rel=3e-3) and a2r == pytest.approx(p["a2"], rel=3e-3)
-    assert a1c / a1r == pytest.approx(p["a1_scale_compression"], rel=3e-3)
-    assert a2c / a2r == pytest.approx(p["a2_scale_compression"], rel=3e-3)
-    assert (p["a1_scale_rebound"], p["a2_scale_rebound"]) == (1.0, 1.0)
-    # the opening pressures: F/alpha per direction
-    for d, F, pres, digits in (("rebound", 1000.0, p["p_relief_rebound"], 3), ("compression", 400.0,
-                                                                               p["p_relief_compression"], 4)):
-        alpha = ID.direction(p, d)[2]
-        assert float(f"{F / alpha:.{digits}g}") == pres, d
-    # the documented forces and knees
-    # "998 N at the knee" (0.150 m/s, just below the opening at 0.1502 m/s), "-400 N at the knee"
-    reb = [ID.f_damp(p, v) for v in (0.05, 0.1, 0.150, 0.5, 1.0)]
-    com = [ID.f_damp(p, -v) for v in (0.05, 0.1, 0.120, 0.5, 1.0)]
-    assert [round(f) for f in reb] == [111, 443, 998, 1186, 1801]
-    assert [round(f) for f in com] == [-70, -278, -400, -496, -800]
-    assert ID.f_damp(p, ID.v_open(p, "rebound")) == pytest.approx(1000.0, rel=1e-12)  # the opening forces
-    assert ID.f_damp(p, -ID.v_open(p, "compression")) == pytest.approx(-400.0, rel=1e-12)
-    assert round(ID.v_open(p, "rebound"), 3) == 0.150 and round(ID.v_open(p, "compression"), 3) == 0.120
-    assert (round(reb[3] / -com[3], 1), round(reb[4] / -com[4], 2)) == (2.4, 2.25)
+#: presets/README.md's targets: (c_ls, v_o, F_o, F at 1 m/s, Q_foot) per direction
+TARGETS = {("car_front", "rebound"): (5000.0, 0.130, 750.0, 1400.0, 60.0),
+           ("car_front", "compression"): (2000.0, 0.100, 230.0, 600.0, 40.0),
+           ("car_rear", "rebound"): (4000.0, 0.150, 700.0, 1250.0, 60.0),
+           ("car_rear", "compression"): (1500.0, 0.120, 210.0, 480.0, 40.0)}
+#: ... and the documented results: Q, a1 (of the direction), a2 (of the direction), c_hs, p_relief
+RESULTS = {("car_front", "rebound"): (5917, 4.39e-6, 2.12e-5, 629, 9.231e5),
+           ("car_front", "compression"): (3000, 4.39e-6 * 1.41, 2.12e-5 * 1.22, 340, 2.822e5),
+           ("car_rear", "rebound"): (4444, 5.07e-6, 2.12e-5, 524, 8.586e5),
+           ("car_rear", "compression"): (2083, 5.07e-6 * 1.47, 2.12e-5 * 1.22, 233, 2.561e5)}
+
+
+@pytest.mark.parametrize("name, d", list(TARGETS))
+def test_car_front_and_car_rear_are_solved_from_their_targets(name, d):
+    """presets/README.md: below the knee f = c_ls v + Q v^2, above it A_P (p12)_o + c_hs (v - v_o) +
+    A_R lambda p12_raw (D16); Q = (F_o - c_ls v_o)/v_o^2, the foot orifice from Q_foot, the piston
+    from A_P c = Q - Q_foot, alpha = A_P Q/(Q - Q_foot), c_hs from the force at 1 m/s, p_relief =
+    F_o/alpha; a1, a2, the scales and c_hs rounded to 3 digits."""
+    g = ID.CAR_GEOMETRY
+    c_ls, v_o, F_o, F_1, q_foot = TARGETS[name, d]
+    Q = (F_o - c_ls * v_o) / v_o ** 2
+    a2 = g["A_R"] * math.sqrt(g["rho"] * g["A_R"] / (2 * g["Cd2"] ** 2 * q_foot))
+    a1 = g["A_P"] * math.sqrt(g["rho"] * g["A_P"] / (2 * g["n"] ** 2 * g["Cd1"] ** 2 * (Q - q_foot)))
+    alpha = g["A_P"] * Q / (Q - q_foot)
+    c_hs = (F_1 - F_o * g["A_P"] / alpha - q_foot - (1 - g["A_P"] / alpha) * c_ls) / (1 - v_o)
+    q_doc, a1_doc, a2_doc, c_hs_doc, p_doc = RESULTS[name, d]
+    assert round(Q) == q_doc
+    assert a1 == pytest.approx(a1_doc, rel=6e-3) and a2 == pytest.approx(a2_doc, rel=6e-3)
+    assert round(c_hs) == c_hs_doc
+    assert float(f"{F_o / alpha:.4g}") == p_doc
+    # the typed record holds them
+    p = ID.PRESETS[name]
+    assert (p[f"c_ls_{d}"], p[f"F_relief_{d}"], p[f"c_hs_{d}"], p[f"p_relief_{d}"]) == (c_ls, F_o, c_hs_doc, p_doc)
+    assert p["a1"] * p[f"a1_scale_{d}"] == pytest.approx(a1_doc, rel=1e-12)
+    assert p["a2"] * p[f"a2_scale_{d}"] == pytest.approx(a2_doc, rel=1e-12)
+    # and its force curve meets the targets: the knee, the opening force, 1 m/s, the low-speed slope
+    sg = 1.0 if d == "rebound" else -1.0
+    assert ID.v_open(p, d) == pytest.approx(v_o, rel=3e-3)
+    assert ID.f_damp(p, sg * ID.v_open(p, d)) == pytest.approx(sg * F_o, rel=1e-12)
+    assert ID.f_damp(p, sg * 1.0) == pytest.approx(sg * F_1, rel=2e-3)
+    assert ID.f_damp(p, sg * 1e-6) / (sg * 1e-6) == pytest.approx(c_ls, rel=1e-3)
+
+
+def test_the_documented_forces_of_car_front_and_car_rear():
+    """presets/README.md: forces at 0.05, 0.1, 0.5 and 1 m/s per direction."""
+    want = {"car_front": ([265, 559, 1015, 1400], [-108, -230, -386, -600]),
+            "car_rear": ([211, 445, 916, 1250], [-80, -171, -319, -480])}
+    for name, (reb, com) in want.items():
+        p = ID.PRESETS[name]
+        # to the printed newton (car_front at -0.05 m/s is -107.46 N, printed -108: 0.54 N off)
+        got = [ID.f_damp(p, v) for v in (0.05, 0.1, 0.5, 1.0)] + [ID.f_damp(p, -v) for v in (0.05, 0.1, 0.5, 1.0)]
+        assert got == pytest.approx(reb + com, abs=0.55), name
 
 
 # ---- 3. the documented numbers, from the records and from the FMU with each .ssv ---------------
@@ -131,8 +159,11 @@ TABLE = {"paper_conventional_n2": (82.4e3, 3, 330e3, 3, None),
          "paper_modified_nu0.7": (660.0, 3, 2.58e3, 3, 7.95),
          "paper_modified_nu1.0": (668.0, 3, 2.59e3, 3, 9.50),
          "paper_modified_nu1.5": (683.0, 3, 2.60e3, 3, 11.6),
-         "car_front": (1186.0, 4, 1801.0, 4, 150.0),
+         "car_front": (1015.0, 4, 1400.0, 4, 130.0),
+         "car_rear": (916.0, 3, 1250.0, 4, 150.0),
          "car_front_symmetric": (801.0, 3, 1.20e3, 3, 150.0)}
+#: ... and the compression side of the asymmetric presets: f_damp at -0.5 and -1 m/s, the knee [mm/s]
+TABLE_COMPRESSION = {"car_front": (-386.0, -600.0, 100.0), "car_rear": (-319.0, -480.0, 120.0)}
 
 
 def _sig(x, digits):
@@ -159,6 +190,10 @@ def test_the_documented_table_from_the_record_and_from_the_fmu(name, hd_fmu_path
         assert not p["relief"]
     else:
         assert _sig(1e3 * ID.v_open(p), 3) == vo
+    if name in TABLE_COMPRESSION:
+        f05c, f1c, voc = TABLE_COMPRESSION[name]
+        assert (round(ID.f_damp(p, -0.5)), round(ID.f_damp(p, -1.0))) == (f05c, f1c)
+        assert _sig(1e3 * ID.v_open(p, "compression"), 3) == voc
     vs = [0.5, 1.0, -0.5, -1.0, 0.05, -0.12, 0.004]
     got, _ = _fmu_forces(hd_fmu_path, name, vs)
     assert list(got) == pytest.approx([ID.f_damp(p, v) for v in vs], rel=1e-9)
@@ -193,7 +228,8 @@ def test_readme_headline_numbers_of_the_default_damper(hd_fmu_path):
     s = 1e-5
     h = 1.0 / 64
     table = np.array([(0.0, s, 0.0), (h, s, 0.0)], dtype=[("time", float), ("s_rel", float), ("v_rel", float)])
-    for name, k_gas in (("paper_modified_nu1.0", 996), ("car_front", 576), ("car_front_symmetric", 576)):
+    for name, k_gas in (("paper_modified_nu1.0", 996), ("car_front", 576), ("car_rear", 576),
+                        ("car_front_symmetric", 576)):
         r = fmpy.simulate_fmu(str(hd_fmu_path), start_time=0.0, stop_time=h, step_size=h, output_interval=h,
                               input=table, start_values=presets.load_preset(name), output=["f_gas", "f_rod", "f"])
         assert round(r["f_gas"][1] / s) == k_gas, name
