@@ -55,8 +55,10 @@ DESELECT = "not claim and not paper_sweeps and not wheel_hop_points and not dask
 # name, what (one line), file, old text, new text, test files
 FAULTS = [
     # ---- the eight kinds of issue 19
-    ("roads_class_table", "ISO 8608 class table: F and G swapped", "rig/quartercar/roads.py",
-     'enumerate("ABCDEFGH")', 'enumerate("ABCDEGFH")', VEHICLE),
+    ("roads_class_table", "ISO 8608 class table typed out, one value wrong (G 63536e-6, not 65536e-6)",
+     "rig/quartercar/roads.py", 'ISO_CLASSES = {c: 16e-6 * 4.0 ** i for i, c in enumerate("ABCDEFGH")}',
+     'ISO_CLASSES = {"A": 16e-6, "B": 64e-6, "C": 256e-6, "D": 1024e-6, "E": 4096e-6, "F": 16384e-6, '
+     '"G": 63536e-6, "H": 262144e-6}', VEHICLE),
     ("kpi_corner_static_load", "per-corner tyre-load KPI divided by the front-left corner's static load",
      "rig/quartercar/kpi.py", "r = rms(fdyn - 0.0) / result.f_static[j]", "r = rms(fdyn - 0.0) / result.f_static[0]",
      VEHICLE),
@@ -71,8 +73,8 @@ FAULTS = [
     ("ssd_damper_binding", "the .ssd binds the damper to paper_modified_nu1.5.ssv (documented: nu1.0)",
      "ssp/QuarterCar.ssd", 'source="resources/paper_modified_nu1.0.ssv"', 'source="resources/paper_modified_nu1.5.ssv"',
      SSP),
-    ("preset_p_relief_20pct", "car_front: p_relief_rebound 20 % high (documented 1.22e6 Pa)", "presets/car_front.ssv",
-     'name="p_relief_rebound"><ssv:Real value="1220000.0"', 'name="p_relief_rebound"><ssv:Real value="1464000.0"',
+    ("preset_p_relief_20pct", "car_front: p_relief_rebound 20 % high (documented 9.231e5 Pa)", "presets/car_front.ssv",
+     'name="p_relief_rebound"><ssv:Real value="923100.0"', 'name="p_relief_rebound"><ssv:Real value="1107720.0"',
      PRESETS),
     ("alike_damper_record", "the damper record shared by the rig and its reference: X_i 1.68e-3 (digits swapped)",
      "rig/quartercar/damper_ref.py", "X_i: float = 1.86e-3", "X_i: float = 1.68e-3", RIG),
@@ -209,6 +211,9 @@ def main(argv=None):
     ap.add_argument("--commit", default="HEAD", help="the code under test (default HEAD)")
     ap.add_argument("--worktree", action="store_true",
                     help="test the checkout's tracked files as they are now (uncommitted changes included)")
+    ap.add_argument("--reuse-snapshot", action="store_true",
+                    help="with --worktree: reuse the snapshot of the previous run (work/pristine), e.g. for the "
+                         "'before' run of the same code")
     ap.add_argument("--tests-rev", default=None, help="take tests/python from this revision (the 'before' run)")
     ap.add_argument("--work", default="/tmp/plant_faults", help="scratch directory (kept across runs)")
     ap.add_argument("--only", default=None, help="comma-separated fault names")
@@ -234,7 +239,10 @@ def main(argv=None):
     code = f"the work tree on {commit[:12]}" if args.worktree else commit[:12]
     sc.seed_target()
     if args.worktree:
-        sc.snapshot_worktree()
+        if args.reuse_snapshot and (sc.work / "pristine").is_dir():
+            sc.pristine = sc.work / "pristine"
+        else:
+            sc.snapshot_worktree()
     print(f"code {code}, tests {args.tests_rev or 'of the code'}; scratch {sc.repo}", flush=True)
     sc.lay_out()
     print(f"baseline build {sc.build():.0f} s", flush=True)
