@@ -8,7 +8,7 @@
 //! - [`exports`]: this cdylib's `fmi2*` symbols (feature `export`, on by default).
 //!
 //! Coupled to `HydraulicDamper.fmu` (s_rel, v_rel → damper → f), e.g. in the SSP package
-//! `ssp/QuarterCar.ssd` (README, "The vehicle FMU and the SSP package").
+//! `ssp/QuarterCar.ssd` (docs/ssp.md).
 
 #![deny(unsafe_code)]
 
