@@ -79,6 +79,8 @@ FAULTS = [
     ("alike_damper_record", "the damper record shared by the rig and its reference: X_i 1.68e-3 (digits swapped)",
      "rig/quartercar/damper_ref.py", "X_i: float = 1.86e-3", "X_i: float = 1.68e-3", RIG),
     # ---- more of the same families
+    ("alike_damper_gas_volume", "the damper record shared by the rig and its reference: V0 1.6e-4 (documented 1.9e-4)",
+     "rig/quartercar/damper_ref.py", "V0: float = 1.9e-4", "V0: float = 1.6e-4", RIG),
     ("alike_car_inertia", "the car record shared by the rig and its reference: I_y 2250 (digits swapped)",
      "rig/quartercar/vehicle.py", "I_y: float = 2520.0", "I_y: float = 2250.0", VEHICLE),
     ("alike_road_frequencies", "the road samples shared by the rig and its reference: n_i = n_min + i dn",

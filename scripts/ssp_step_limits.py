@@ -104,7 +104,7 @@ default parameters (no binding).
 {chr(10).join(table)}
 
 The error column of the grid is the largest relative peak error against the small-step run.
-Above these steps use Model Exchange (one integrator for the vehicle and the damper, see the
+Above these steps use Model Exchange (one integrator for the vehicle and the damper, see
 docs/fmu.md, "Which interface to use") or an implicit/iterative master.
 """
     pathlib.Path(args.out).write_text(text)
