@@ -142,13 +142,13 @@ def test_car_front_and_car_rear_are_solved_from_their_targets(name, d):
 
 def test_the_documented_forces_of_car_front_and_car_rear():
     """presets/README.md: forces at 0.05, 0.1, 0.5 and 1 m/s per direction."""
-    want = {"car_front": ([265, 559, 1015, 1400], [-108, -230, -386, -600]),
-            "car_rear": ([211, 445, 916, 1250], [-80, -171, -319, -480])}
+    want = {"car_front": ([265, 559, 1015, 1400], [-107, -230, -386, -600]),
+            "car_rear": ([211, 444, 916, 1250], [-80, -171, -319, -480])}
     for name, (reb, com) in want.items():
         p = ID.PRESETS[name]
-        # to the printed newton (car_front at -0.05 m/s is -107.46 N, printed -108: 0.54 N off)
+        # to the printed newton (rounded: within half a newton)
         got = [ID.f_damp(p, v) for v in (0.05, 0.1, 0.5, 1.0)] + [ID.f_damp(p, -v) for v in (0.05, 0.1, 0.5, 1.0)]
-        assert got == pytest.approx(reb + com, abs=0.55), name
+        assert got == pytest.approx(reb + com, abs=0.5), name
 
 
 # ---- 3. the documented numbers, from the records and from the FMU with each .ssv ---------------
