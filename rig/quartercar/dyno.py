@@ -183,10 +183,18 @@ def figure(pts: list[DynoPoint], path: str, title: str) -> str:
     a2.set_ylabel("force f [N] (rebound > 0)")
     a2.set_title("work diagrams (force against displacement)", fontsize=10)
     a2.legend(fontsize=7, ncol=2, loc="upper left")
-    for a in (a1, a2):
+    a1.grid(True, alpha=0.3)
+    return save_sheet(fig, [a2], title, path)
+
+
+def save_sheet(fig, zero_axes, title: str, path: str) -> str:
+    """Finish and write a two-panel sheet (dyno, fit): a grid and zero lines on ``zero_axes``,
+    the title; the folder made; the figure closed. Returns the path."""
+    import matplotlib.pyplot as plt
+    for a in zero_axes:
         a.grid(True, alpha=0.3)
-    a2.axhline(0, color="0.5", lw=0.5)
-    a2.axvline(0, color="0.5", lw=0.5)
+        a.axhline(0, color="0.5", lw=0.5)
+        a.axvline(0, color="0.5", lw=0.5)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)

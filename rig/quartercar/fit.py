@@ -272,16 +272,8 @@ def figure(res: FitResult, path: str, title: str) -> str:
     a2.set_xlabel("v [m/s]")
     a2.set_ylabel("(f − F)/|F| [%]")
     a2.set_title("error at every point", fontsize=10)
-    for a in (a1, a2):
-        a.grid(True, alpha=0.3)
-        a.axhline(0, color="0.5", lw=0.5)
-        a.axvline(0, color="0.5", lw=0.5)
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    from .dyno import save_sheet
+    return save_sheet(fig, [a1, a2], title, path)
 
 
 # --------------------------------------------------------------------------- the SSP 1.0 parameter set
