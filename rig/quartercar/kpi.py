@@ -70,6 +70,31 @@ def rms(x):
     return float(np.sqrt(np.mean(x * x))) if x.size else float("nan")
 
 
+#: ISO 2631-1:1997 6.3.2: the integration time of the running RMS of the MTVV [s].
+MTVV_TAU = 1.0
+
+
+def iso2631_peaks(aw, fs: float) -> dict:
+    """ISO 2631-1:1997's measures for peaky vibration of a W_k-weighted acceleration sampled at fs
+    over the statistics window: the fourth-power vibration dose value VDV = (∫ a_w^4 dt)^(1/4)
+    [m/s^1.75] (6.3.2, eq. 5; the integral as the sum over the samples times 1/fs), the crest
+    factor max|a_w| / a_w,rms (6.2.1) and the maximum transient vibration value MTVV = the largest
+    running RMS over MTVV_TAU = 1 s (6.3.1, eqs. 2-3, linear integration: the mean of a_w^2 over
+    every run of round(fs) consecutive samples of the window; the window's RMS if shorter)."""
+    aw = np.asarray(aw, dtype=float)
+    a2 = aw * aw
+    n = int(round(MTVV_TAU * fs))
+    if aw.size >= n:
+        c = np.concatenate(([0.0], np.cumsum(a2)))
+        mtvv = float(np.sqrt(np.max(c[n:] - c[:-n]) / n))
+    else:
+        mtvv = rms(aw)
+    a_rms = rms(aw)
+    return {"vdv_z": float((np.sum(a2 * a2) / fs) ** 0.25),
+            "crest_factor_z": float(np.max(np.abs(aw)) / a_rms) if a_rms > 0 else float("nan"),
+            "mtvv_z": mtvv}
+
+
 def compute(result, t_start: float | None = None, t_end: float | None = None) -> dict:
     """KPIs of a :class:`quartercar.vehicle_master.VehicleResult` over [t_start, t_end].
 
@@ -87,15 +112,19 @@ def compute(result, t_start: float | None = None, t_end: float | None = None) ->
     seat_y = 0.0 if car.half else car.seat_y
     a_seat = result.body_acc(car.seat_x, seat_y)
     out = {"t_start": float(t_start), "t_end": float(t_end), "speed": float(result.speed)}
-    out["a_wz"] = rms(weighted(a_seat, fs)[win])
+    aw = weighted(a_seat, fs)[win]
+    out["a_wz"] = rms(aw)
+    out.update(iso2631_peaks(aw, fs))
     out["a_z_rms"] = rms(a_seat[win])
     out["a_z_cg_rms"] = rms(result.acc[win, 0])
     out["pitch_acc_rms"] = rms(result.acc[win, 1])
     out["roll_acc_rms"] = 0.0 if car.half else rms(result.acc[win, 2])
-    rel, lift, trms, tpk, en = [], [], [], [], []
+    rel, newton, lift, trms, tpk, en = [], [], [], [], [], []
     for j, c in enumerate(result.corner_names):
         fdyn = result.f_tyre[win, j]
-        r = rms(fdyn - 0.0) / result.f_static[j]
+        f_rms = rms(fdyn)
+        r = f_rms / result.f_static[j]
+        out[f"tyre_load_rms_{c}"] = f_rms
         out[f"tyre_load_rms_rel_{c}"] = r
         lo = float(np.mean(result.f_static[j] + fdyn <= 1e-9 * result.f_static[j]))
         out[f"lift_off_frac_{c}"] = lo
@@ -105,11 +134,13 @@ def compute(result, t_start: float | None = None, t_end: float | None = None) ->
         e = float(np.trapezoid(result.loss_power[win, j], t[win]))
         out[f"damper_energy_{c}"] = e
         rel.append(r)
+        newton.append(f_rms)
         lift.append(lo)
         trms.append(out[f"travel_rms_{c}"])
         tpk.append(out[f"travel_peak_{c}"])
         en.append(e)
     out["tyre_load_rms_rel_max"] = max(rel)
+    out["tyre_load_rms_max"] = max(newton)
     out["lift_off_frac_max"] = max(lift)
     out["travel_rms_max"] = max(trms)
     out["travel_peak_max"] = max(tpk)
@@ -118,8 +149,15 @@ def compute(result, t_start: float | None = None, t_end: float | None = None) ->
     return out
 
 
-SUMMARY = ("a_wz", "a_z_rms", "pitch_acc_rms", "roll_acc_rms", "tyre_load_rms_rel_max", "lift_off_frac_max",
-           "travel_rms_max", "travel_peak_max", "damper_energy_total")
-UNITS = {"a_wz": "m/s^2", "a_z_rms": "m/s^2", "a_z_cg_rms": "m/s^2", "pitch_acc_rms": "rad/s^2",
-         "roll_acc_rms": "rad/s^2", "tyre_load_rms_rel_max": "-", "lift_off_frac_max": "-",
-         "travel_rms_max": "m", "travel_peak_max": "m", "damper_energy_total": "J", "damper_power_mean": "W"}
+SUMMARY = ("a_wz", "vdv_z", "crest_factor_z", "mtvv_z", "a_z_rms", "pitch_acc_rms", "roll_acc_rms",
+           "tyre_load_rms_rel_max", "tyre_load_rms_max", "lift_off_frac_max", "travel_rms_max", "travel_peak_max",
+           "damper_energy_total")
+UNITS = {"a_wz": "m/s^2", "vdv_z": "m/s^1.75", "crest_factor_z": "-", "mtvv_z": "m/s^2", "a_z_rms": "m/s^2",
+         "a_z_cg_rms": "m/s^2", "pitch_acc_rms": "rad/s^2", "roll_acc_rms": "rad/s^2", "tyre_load_rms_rel_max": "-",
+         "tyre_load_rms_max": "N", "lift_off_frac_max": "-", "travel_rms_max": "m", "travel_peak_max": "m",
+         "damper_energy_total": "J", "damper_power_mean": "W"}
+
+
+def summary_line(k: dict) -> str:
+    """The SUMMARY KPIs of one row with their units (as `fullcar` and `kpi` print them)."""
+    return ", ".join(f"{key} {k[key]:.4g} {UNITS[key]}" for key in SUMMARY)

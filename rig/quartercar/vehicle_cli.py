@@ -214,8 +214,7 @@ def cmd_fullcar(args):
         for key, v in col.items():
             if key != "t":
                 cols[f"{c.name}:{key}"] = v
-        print(f"{c.name}: " + ", ".join(f"{key} {k[key]:.4g}" for key in kpi.SUMMARY)
-              + f"  ({r.n_steps} steps, {r.wall_s:.1f} s)")
+        print(f"{c.name}: " + kpi.summary_line(k) + f"  ({r.n_steps} steps, {r.wall_s:.1f} s)")
     write_columns_csv(_mk(args.out), cols)
     print(f"wrote {args.out}")
     if args.kpi_out:
@@ -289,9 +288,9 @@ def cmd_kpi(args):
     rows = sweep(pts, args.fmu, n_workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress,
                  desc="KPI sweep")
     _write_rows(args.out, rows)
+    from . import kpi
     for r in rows:
-        print(f"{r['case']} {r['speed']:g} m/s: a_wz {r['a_wz']:.3f} m/s2, tyre load {r['tyre_load_rms_rel_max']:.3f}, "
-              f"travel rms {r['travel_rms_max'] * 1e3:.2f} mm")
+        print(f"{r['case']} {r['speed']:g} m/s: " + kpi.summary_line(r))
     print(f"wrote {args.out}")
     return 0
 

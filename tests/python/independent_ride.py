@@ -197,24 +197,37 @@ def kpis(t, states_signals, car, speed, half=False, t_start=None, t_end=None):
     x_seat, y_seat = car["seat_x"], (0.0 if half else car["seat_y"])
     # the seat point (x, y) moves by z - x theta + y phi
     a_seat = acc[:, 0] - x_seat * acc[:, 1] + (0.0 if half else y_seat * acc[:, 2])
+    aw = wk_weighted(a_seat, fs)[w]
     out = {"t_start": t_start, "t_end": t_end, "speed": speed,
-           "a_wz": rms(wk_weighted(a_seat, fs)[w]), "a_z_rms": rms(a_seat[w]), "a_z_cg_rms": rms(acc[w, 0]),
+           "a_wz": rms(aw), "a_z_rms": rms(a_seat[w]), "a_z_cg_rms": rms(acc[w, 0]),
            "pitch_acc_rms": rms(acc[w, 1]), "roll_acc_rms": 0.0 if half else rms(acc[w, 2])}
-    per = {"tyre_load_rms_rel": [], "lift_off_frac": [], "travel_rms": [], "travel_peak": [], "damper_energy": []}
+    # ISO 2631-1:1997: VDV = (integral of a_w^4 dt)^(1/4) (6.3.2), crest factor = peak / RMS (6.2.1),
+    # MTVV = max over t0 of sqrt(1/tau * integral_{t0-tau}^{t0} a_w^2 dt), tau = 1 s (6.3.1), all on the
+    # sample grid (an integral is the sum of the samples times dt)
+    dt = 1.0 / fs
+    out["vdv_z"] = math.sqrt(math.sqrt(dt * sum(float(x) ** 4 for x in aw)))
+    out["crest_factor_z"] = max(abs(float(x)) for x in aw) / out["a_wz"]
+    n_tau = int(round(1.0 / dt))
+    sq = np.convolve(aw * aw, np.ones(n_tau), mode="valid") if aw.size >= n_tau else np.array([np.mean(aw * aw)] )
+    if aw.size >= n_tau:
+        sq = sq / n_tau
+    out["mtvv_z"] = math.sqrt(float(np.max(sq)))
+    per = {"tyre_load_rms_rel": [], "tyre_load_rms": [], "lift_off_frac": [], "travel_rms": [], "travel_peak": [],
+           "damper_energy": []}
     tw = t[w]
     for j, (name, *_rest) in enumerate(cs):
         f_static = cs[j][5]
         ft = sig["f_tyre"][w, j]
         s = sig["s"][w, j]
         p = sig["f_damp"][w, j] * sig["v"][w, j]  # lossPower = f_damp v_rel
-        vals = {"tyre_load_rms_rel": rms(ft) / f_static,
+        vals = {"tyre_load_rms_rel": rms(ft) / f_static, "tyre_load_rms": rms(ft),
                 "lift_off_frac": float(np.count_nonzero(f_static + ft <= 1e-9 * f_static)) / ft.size,
                 "travel_rms": rms(s), "travel_peak": float(np.max(np.abs(s))),
                 "damper_energy": float(np.sum(0.5 * (p[1:] + p[:-1]) * np.diff(tw)))}
         for k, v in vals.items():
             out[f"{k}_{name}"] = v
             per[k].append(v)
-    for k in ("tyre_load_rms_rel", "lift_off_frac", "travel_rms", "travel_peak"):
+    for k in ("tyre_load_rms_rel", "tyre_load_rms", "lift_off_frac", "travel_rms", "travel_peak"):
         out[f"{k}_max"] = max(per[k])
     out["damper_energy_total"] = sum(per["damper_energy"])
     out["damper_power_mean"] = out["damper_energy_total"] / (t_end - t_start)

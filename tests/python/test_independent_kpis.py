@@ -277,3 +277,21 @@ def test_the_tradeoff_numbers_of_docs_vehicle_md(hd_fmu_path):
     assert _within(lo, 0.60, 2) and _within(hi, 0.61, 2)
     lo, hi = span(split, "tyre_load_rms_rel_max")
     assert _within(lo, 0.24, 2) and _within(hi, 0.25, 2)
+
+
+def test_iso2631_vdv_crest_factor_and_mtvv_on_known_signals():
+    """On a weighted signal given directly: a 2 Hz sine of amplitude A over 10 s has
+    VDV = A (3T/8)^(1/4), crest factor sqrt(2), MTVV = A/sqrt(2); a 1 s burst of amplitude 5A added
+    at the end raises the MTVV to the burst's own RMS and the crest factor to its peak over the RMS."""
+    fs, T, A = 1000.0, 10.0, 0.7
+    t = np.arange(int(T * fs)) / fs
+    a = A * np.sin(2 * np.pi * 2.0 * t)
+    got = kpi.iso2631_peaks(a, fs)
+    assert got["vdv_z"] == pytest.approx(A * (3 * T / 8) ** 0.25, rel=1e-9)
+    assert got["crest_factor_z"] == pytest.approx(math.sqrt(2), rel=1e-6)
+    assert got["mtvv_z"] == pytest.approx(A / math.sqrt(2), rel=1e-9)
+    burst = np.concatenate([a, 5 * A * np.sin(2 * np.pi * 2.0 * t[:1000])])
+    g2 = kpi.iso2631_peaks(burst, fs)
+    total_rms = math.sqrt((T * A ** 2 / 2 + 25 * A ** 2 / 2) / (T + 1))
+    assert g2["mtvv_z"] == pytest.approx(5 * A / math.sqrt(2), rel=1e-9)
+    assert g2["crest_factor_z"] == pytest.approx(5 * A / total_rms, rel=1e-6)
