@@ -1483,7 +1483,11 @@ impl Harness {
                 );
                 assert!(x.is_finite(), "fmi2GetReal: {} = {x} with fmi2OK", v.name);
                 if v.causality == Causality::Input {
-                    let want = if vr == 1 { m.s_rel } else { m.v_rel };
+                    let want = match vr {
+                        1 => m.s_rel,
+                        3 => m.params.u_orifice,
+                        _ => m.v_rel,
+                    };
                     assert_eq!(x.to_bits(), want.to_bits(), "input {} read back", v.name);
                 }
                 if vr == 19 {
@@ -1566,7 +1570,21 @@ impl Harness {
                     126 => m.params.a1_scale_compression,
                     127 => m.params.a2_scale_rebound,
                     128 => m.params.a2_scale_compression,
-                    _ => panic!("fmi2SetReal OK for vr {vr}"),
+                    // the optional terms of D16-D18, by name (their value references follow the table)
+                    _ => match v.name {
+                        "u_orifice" => m.params.u_orifice,
+                        "c_ls_rebound" => m.params.c_ls_rebound,
+                        "c_ls_compression" => m.params.c_ls_compression,
+                        "c_hs_rebound" => m.params.c_hs_rebound,
+                        "c_hs_compression" => m.params.c_hs_compression,
+                        "F_friction" => m.params.f_friction,
+                        "v_friction" => m.params.v_friction,
+                        "s_rebound_stop" => m.params.s_rebound_stop,
+                        "s_bump_stop" => m.params.s_bump_stop,
+                        "k_stop" => m.params.k_stop,
+                        "k3_stop" => m.params.k3_stop,
+                        _ => panic!("fmi2SetReal OK for vr {vr}"),
+                    },
                 };
                 assert_eq!(got.to_bits(), x.to_bits(), "{} not stored as given", v.name);
             }
