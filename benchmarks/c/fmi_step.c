@@ -132,11 +132,11 @@ int main(int argc, char **argv) {
         double c = now_ns();
         for (int i = 0; i < ITERS; i++) {
             int j = i & (N_INPUTS - 1);
-            double u[2] = {S[j], V[j]}, f, dx[1], z[2];
+            double u[2] = {S[j], V[j]}, f, dx[1], z[4]; /* the valves' and the stops' indicators (D17) */
             fmi2SetTime(me, i * h);
             fmi2SetReal(me, in, 2, u);
             fmi2GetDerivatives(me, dx, 1);
-            fmi2GetEventIndicators(me, z, 2);
+            fmi2GetEventIndicators(me, z, 4);
             fmi2GetReal(me, fvr, 1, &f);
             sink += f + dx[0] + z[0];
         }

@@ -135,7 +135,7 @@ static void me_cycle(int i, const char *guid, const fmi2CallbackFunctions *cb, i
     const fmi2ValueReference out_vr[] = {10, 11, 12, 13, 14, 15, 16, 18, 19};
     const fmi2ValueReference valve_vr[] = {17};
     const fmi2String cats[] = {"logValveEvents", "logCalls", "noSuchCategory"};
-    fmi2Real out[9], x[1], dx[1], z[2], nominal[1];
+    fmi2Real out[9], x[1], dx[1], z[4], nominal[1]; /* 4 event indicators: the valves' and the stops' (D17) */
     fmi2Integer valve;
     fmi2EventInfo ei;
     fmi2Boolean enter = 0, term = 0;
@@ -160,7 +160,7 @@ static void me_cycle(int i, const char *guid, const fmi2CallbackFunctions *cb, i
     expect("ME EnterInitializationMode", i, EnterInitializationMode(c), fmi2OK);
     const fmi2Real in0[] = {0.0, 0.1 * (1 + i % 3)};
     expect("ME SetReal(inputs, init)", i, SetReal(c, in_vr, 2, in0), fmi2OK);
-    expect("ME GetEventIndicators(init)", i, GetEventIndicators(c, z, 2), fmi2OK);
+    expect("ME GetEventIndicators(init)", i, GetEventIndicators(c, z, 4), fmi2OK);
     expect("ME GetContinuousStates(init)", i, GetContinuousStates(c, x, 1), fmi2OK);
     expect("ME ExitInitializationMode", i, ExitInitializationMode(c), fmi2OK);
     expect("ME NewDiscreteStates", i, NewDiscreteStates(c, &ei), fmi2OK);
@@ -173,7 +173,7 @@ static void me_cycle(int i, const char *guid, const fmi2CallbackFunctions *cb, i
         expect("ME SetReal(inputs)", i, SetReal(c, in_vr, 2, in), fmi2OK);
         expect("ME GetContinuousStates", i, GetContinuousStates(c, x, 1), fmi2OK);
         expect("ME GetDerivatives", i, GetDerivatives(c, dx, 1), fmi2OK);
-        expect("ME GetEventIndicators", i, GetEventIndicators(c, z, 2), fmi2OK);
+        expect("ME GetEventIndicators", i, GetEventIndicators(c, z, 4), fmi2OK);
         expect("ME GetReal(outputs)", i, GetReal(c, out_vr, 9, out), fmi2OK);
         x[0] += h * dx[0];
         t += h;

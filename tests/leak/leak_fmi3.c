@@ -253,8 +253,8 @@ static void cs_cycle3(int i, const char *token, int leak) {
 static void me_cycle3(int i, const char *token, int leak) {
     const fmi3ValueReference par[] = {100, 113, 114};
     const fmi3Float64 parv[] = {797.18, 16000.0, 240.0};
-    const fmi3ValueReference z_vr[] = {300, 301};
-    fmi3Float64 out[12], x[1], dx[1], z[2], zv[2], nominal[1];
+    const fmi3ValueReference z_vr[] = {300, 301, 302, 303};
+    fmi3Float64 out[12], x[1], dx[1], z[4], zv[4], nominal[1]; /* the valves' and the stops' (D17) */
     fmi3Int32 valve;
     fmi3Boolean need, term, nomc, valc, nextdef, enter = false, term2 = false;
     fmi3Float64 next;
@@ -274,7 +274,7 @@ static void me_cycle3(int i, const char *token, int leak) {
     }
     expect3("ME GetNumberOfContinuousStates", i, GetNumberOfContinuousStates(c, &nx), fmi3OK);
     expect3("ME GetNumberOfEventIndicators", i, GetNumberOfEventIndicators(c, &nz), fmi3OK);
-    if (nx != 1 || nz != 2) {
+    if (nx != 1 || nz != 4) {
         fprintf(stderr, "cycle %d: nx = %zu, nz = %zu\n", i, nx, nz);
         failures3++;
     }
@@ -284,7 +284,7 @@ static void me_cycle3(int i, const char *token, int leak) {
             EnterInitializationMode(c, true, 1e-6, 0.0, false, 0.0), fmi3OK);
     const fmi3Float64 in0[] = {0.0, 0.1 * (1 + i % 3)};
     expect3("ME SetFloat64(inputs, init)", i, SetFloat64(c, IN_VR, 2, in0, 2), fmi3OK);
-    expect3("ME GetEventIndicators(init)", i, GetEventIndicators(c, z, 2), fmi3OK);
+    expect3("ME GetEventIndicators(init)", i, GetEventIndicators(c, z, 4), fmi3OK);
     expect3("ME GetContinuousStates(init)", i, GetContinuousStates(c, x, 1), fmi3OK);
     expect3("ME ExitInitializationMode", i, ExitInitializationMode(c), fmi3OK);
     expect3("ME UpdateDiscreteStates", i,
@@ -298,8 +298,8 @@ static void me_cycle3(int i, const char *token, int leak) {
         expect3("ME GetContinuousStates", i, GetContinuousStates(c, x, 1), fmi3OK);
         expect3("ME GetContinuousStateDerivatives", i, GetContinuousStateDerivatives(c, dx, 1),
                 fmi3OK);
-        expect3("ME GetEventIndicators", i, GetEventIndicators(c, z, 2), fmi3OK);
-        expect3("ME GetFloat64(indicators)", i, GetFloat64(c, z_vr, 2, zv, 2), fmi3OK);
+        expect3("ME GetEventIndicators", i, GetEventIndicators(c, z, 4), fmi3OK);
+        expect3("ME GetFloat64(indicators)", i, GetFloat64(c, z_vr, 4, zv, 4), fmi3OK);
         expect3("ME GetFloat64(outputs)", i, GetFloat64(c, OUT_VR, 12, out, 12), fmi3OK);
         x[0] += h * dx[0];
         t += h;
