@@ -41,7 +41,8 @@ from quartercar.figures import quartercar_cases  # noqa: E402
 from quartercar.fmu_master import CoSimulation, FmuDamper, default_fmu_path  # noqa: E402
 from quartercar.model import Bump, Harmonic, QuarterCar, harmonic_balance_state  # noqa: E402
 from quartercar.reference import BumpRoad, QuarterCarRef, SdofRef, reference_steady_state, reference_transient  # noqa: E402
-from quartercar.sweep import modified, conventional, run_point, sweep, _ensure_worker_path  # noqa: E402
+from quartercar.cluster import _ensure_worker_path  # noqa: E402
+from quartercar.sweep import modified, conventional, run_point, sweep  # noqa: E402
 
 TOL = 0.005  # the rig tests' accuracy bound against the reference (0.5 %)
 SWEEP_GOAL_S = 60.0
