@@ -27,7 +27,7 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "rig"))
 
-from quartercar.bump import peaks_of, transient  # noqa: E402
+from quartercar.bump import transient  # noqa: E402
 from quartercar.fmu_master import FmuDamper, default_fmu_path  # noqa: E402
 from quartercar.me_coupling import MeDamper, transient_me  # noqa: E402
 from quartercar.model import Bump, QuarterCar  # noqa: E402
@@ -60,8 +60,7 @@ def main(argv=None):
     rows = []
     for cid in a.cases.split(","):
         p = CASES[cid]
-        t, Y, _ = reference_transient(QuarterCarRef(), p, BumpRoad(), T_END)  # both relief forms (D7)
-        ref = peaks_of(t, Y.T)
+        _, _, ref = reference_transient(QuarterCarRef(), p, BumpRoad(), T_END)  # both relief forms (D7)
         me = MeDamper(a.fmu, p, instance_name="bench_me")
         for m in a.methods.split(","):
             method, jac = (m[:-3], False) if m.endswith("-fd") else (m, True)
