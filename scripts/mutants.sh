@@ -3,17 +3,21 @@
 #
 # Installs cargo-mutants (pinned below, from crates.io) into target/tools on first use (its build
 # directory is target/tools-build-mutants), then mutates every function of each file of the
-# chosen set, one cargo-mutants run per file, and runs the hydraulic-damper crate's tests
-# (`cargo test -p hydraulic-damper`: the unit tests of fmu-src/src and fmu-src/tests/*.rs)
-# against each mutant (see `tests` below: the unit tests only, except for the instances).
+# chosen set, one cargo-mutants run per file, and runs the tests of the damper's crate against
+# each mutant (`cargo test -p hydraulic-damper`: the unit tests of fmu-src/src and
+# fmu-src/tests/*.rs; for a file of the FMI layer, crate fmi-layer, also the layer's own unit
+# tests: its tests that need a model run with the damper in fmu-src/src/layer_tests/; see
+# `tests` below: the unit tests only, except for the instances).
 #
 # Usage: scripts/mutants.sh [SET|FILE ...] [-- extra cargo-mutants arguments, e.g. --list]
 #   SET: physics  fmu-src/src/model/damper/physics.rs
-#        model    the model core: model/damper/mod.rs, model/mod.rs, model/table.rs
-#        machine  the state machines: fmi2/machine.rs, fmi3/machine.rs
-#        layer    the rest of the FMI layer: fmi2/instance.rs, state.rs, uri.rs, fmi3/instance.rs
+#        model    the model core: fmu-src/src/model/damper/mod.rs, and fmi-layer/src/model/mod.rs,
+#                 model/table.rs (the Model trait, the table types)
+#        machine  the state machines: fmi-layer/src/fmi2/machine.rs, fmi3/machine.rs
+#        layer    the rest of the FMI layer: fmi-layer/src/fmi2/instance.rs, state.rs, uri.rs,
+#                 fmi3/instance.rs
 #        all      all of the above (the default)
-#   FILE: any file of fmu-src/src (e.g. fmu-src/src/fmi2/state.rs).
+#   FILE: any file of fmu-src/src or fmi-layer/src (e.g. fmi-layer/src/fmi2/state.rs).
 # The ffi.rs files (the export_fmi2!/export_fmi3! macros) are not mutated: cargo-mutants does
 # not mutate the bodies of macro_rules! definitions (it lists no mutant in them), and what they
 # do is tested only through the built cdylib (tests/rust, tests/python; docs/mutants.md).
@@ -22,8 +26,8 @@
 # reverts it, reusing the tree's incremental build in target/ (one mutant then costs an
 # incremental rebuild of the crate, about a second); without it cargo-mutants copies the tree
 # into a temporary directory and builds every dependency there again, once per file. Do not
-# edit fmu-src while it runs (an edit would be tested as part of a mutant). If a run is killed
-# hard, the script restores the mutated file from the copy it saved before the run.
+# edit fmu-src or fmi-layer while it runs (an edit would be tested as part of a mutant). If a
+# run is killed hard, the script restores the mutated file from the copy it saved before the run.
 # HD_MUTANTS_COPY=1 runs in a copy instead (slower; the work tree may be edited meanwhile).
 #
 # The importer tests of tests/rust (crate hydraulic-damper-tests) are not run per mutant: they
@@ -47,10 +51,11 @@ tools=target/tools
 bin=$tools/bin/cargo-mutants
 
 src=fmu-src/src
+layer=fmi-layer/src
 set_physics=($src/model/damper/physics.rs)
-set_model=($src/model/damper/mod.rs $src/model/mod.rs $src/model/table.rs)
-set_machine=($src/fmi2/machine.rs $src/fmi3/machine.rs)
-set_layer=($src/fmi2/instance.rs $src/fmi2/state.rs $src/fmi2/uri.rs $src/fmi3/instance.rs)
+set_model=($src/model/damper/mod.rs $layer/model/mod.rs $layer/model/table.rs)
+set_machine=($layer/fmi2/machine.rs $layer/fmi3/machine.rs)
+set_layer=($layer/fmi2/instance.rs $layer/fmi2/state.rs $layer/fmi2/uri.rs $layer/fmi3/instance.rs)
 
 files=()
 extra=()
@@ -85,12 +90,17 @@ mode=(--in-place)
 
 out=target/mutants
 mkdir -p "$out"
-commit="$(git rev-parse --short HEAD)$(git diff --quiet -- fmu-src || echo ' (fmu-src modified)')"
+commit="$(git rev-parse --short HEAD)$(git diff --quiet -- fmu-src fmi-layer || echo ' (fmu-src or fmi-layer modified)')"
 where=$([ ${#mode[@]} -gt 0 ] && echo "in place" || echo "in a copy")
 worst=0
 count() { if [ -s "$1" ]; then grep -c . "$1"; else echo 0; fi; }
 for f in "${files[@]}"; do
-  slug=$(echo "${f#"$src"/}" | tr '/' '_')
+  # The file's crate; a file of the layer is tested by the layer's tests and the damper's.
+  case "$f" in
+    "$layer"/*) rel=${f#"$layer"/}; packages=(--package fmi-layer --test-package=fmi-layer,hydraulic-damper) ;;
+    *) rel=${f#"$src"/}; packages=(--package hydraulic-damper) ;;
+  esac
+  slug=$(echo "$rel" | tr '/' '_')
   dir=$out/$slug
   mkdir -p "$dir"
   backup=$dir/original.rs
@@ -108,7 +118,7 @@ for f in "${files[@]}"; do
     */instance.rs) tests=() ;;
     *) tests=(--cargo-test-arg=--lib) ;;
   esac
-  "$bin" mutants --package hydraulic-damper --file "$f" --output "$dir" "${mode[@]}" \
+  "$bin" mutants "${packages[@]}" --file "$f" --output "$dir" "${mode[@]}" \
     ${tests[@]+"${tests[@]}"} --timeout-multiplier 3 --no-shuffle ${extra[@]+"${extra[@]}"}
   rc=$?
   set -e

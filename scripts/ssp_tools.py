@@ -25,7 +25,7 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SSP = ROOT / "target" / "ssp" / "QuarterCar.ssp"
 VEHICLE_FMU = ROOT / "target" / "fmu" / "QuarterCarBody.fmu"
-SOURCES = ("fmu-src", "vehicle-fmu", "modelDescription", "build-fmu", "ssp", "presets", "docs/vehicle-fmu.md",
+SOURCES = ("fmi-layer", "fmu-src", "vehicle-fmu", "modelDescription", "build-fmu", "ssp", "presets", "docs/vehicle-fmu.md",
            "docs/model.md", "Cargo.toml", "Cargo.lock")
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon"}

@@ -1,5 +1,6 @@
 //! Packages the FMU: builds the `hydraulic-damper` cdylib (release) for one or more platforms,
-//! renders modelDescription.xml and documentation/index.html from the variable table, and zips
+//! renders modelDescription.xml and documentation/index.html from the variable table (the
+//! models and their documentation texts are handed to `modelDescription` in `models.rs`), and zips
 //! `target/fmu/HydraulicDamper.fmu`:
 //!
 //! ```text
@@ -26,6 +27,7 @@
 //! `target/ssp/QuarterCar.ssp` (with `--out`: `<out dir>/QuarterCar.ssp`): `SystemStructure.ssd` (from `ssp/QuarterCar.ssd`), and under
 //! `resources/` both FMUs, the parameter sets `ssp/*.ssv` and the damper presets `presets/*.ssv`.
 
+mod models;
 mod platforms;
 
 use std::fs;
@@ -415,8 +417,7 @@ fn run() -> Result<PathBuf, String> {
     }
 
     let mut entries: Vec<(String, Vec<u8>)> = Vec::new();
-    let xml = model_description::render_xml()
-        .map_err(|e| format!("rendering modelDescription.xml: {e}"))?;
+    let xml = models::render_xml().map_err(|e| format!("rendering modelDescription.xml: {e}"))?;
     entries.push(("modelDescription.xml".into(), xml.into_bytes()));
     for (folder, suffix, files) in &fmi2 {
         let bytes = if files.len() > 1 {
@@ -434,7 +435,7 @@ fn run() -> Result<PathBuf, String> {
     }
     entries.push((
         "documentation/index.html".into(),
-        model_description::render_html().into_bytes(),
+        models::render_html().into_bytes(),
     ));
 
     let out = opts
@@ -443,7 +444,7 @@ fn run() -> Result<PathBuf, String> {
     write_fmu(&out, &entries)?;
     // The FMI 3.0 FMU: the same binaries (they export both the fmi2* and the fmi3* functions),
     // under the FMI 3.0 platform folders, next to the FMI 2.0 FMU as <stem>-fmi3.fmu.
-    let xml3 = model_description::render_xml3()
+    let xml3 = models::render_xml3()
         .map_err(|e| format!("rendering the FMI 3.0 modelDescription.xml: {e}"))?;
     let mut entries3: Vec<(String, Vec<u8>)> =
         vec![("modelDescription.xml".into(), xml3.into_bytes())];
@@ -456,7 +457,7 @@ fn run() -> Result<PathBuf, String> {
     }
     entries3.push((
         "documentation/index.html".into(),
-        model_description::render_html().into_bytes(),
+        models::render_html().into_bytes(),
     ));
     let stem = out
         .file_stem()
@@ -500,8 +501,9 @@ fn build_vehicle(
         };
         let lib = build_crate(VEHICLE, p, root, target, None)?;
         let bytes = fs::read(&lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
-        // Guard against a build with the damper's `export` feature unified in: its fmi3*
-        // symbols (and a second set of fmi2* symbols) would be in the binary.
+        // Guard against another model's exports linked into the vehicle's library (the vehicle
+        // depends only on the layer; a dependency on the damper with its feature `export` would
+        // bring the damper's fmi3* symbols and a second set of fmi2* symbols).
         if bytes.windows(15).any(|w| w == b"fmi3Instantiate") {
             return Err(format!(
                 "{} exports the damper's symbols (fmi3Instantiate): the damper's feature `export` was unified into the vehicle's build",
@@ -518,7 +520,7 @@ fn build_vehicle(
             None => fmi2.push((folder, p.suffix, vec![kept])),
         }
     }
-    let xml = model_description::render_vehicle_xml()
+    let xml = models::render_vehicle_xml()
         .map_err(|e| format!("rendering the vehicle's modelDescription.xml: {e}"))?;
     let mut entries: Vec<(String, Vec<u8>)> =
         vec![("modelDescription.xml".into(), xml.into_bytes())];
@@ -539,7 +541,7 @@ fn build_vehicle(
     }
     entries.push((
         "documentation/index.html".into(),
-        model_description::render_vehicle_html().into_bytes(),
+        models::render_vehicle_html().into_bytes(),
     ));
     write_fmu(out, &entries)
 }

@@ -18,7 +18,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use criterion::Criterion;
-use fmi_sys::fmi2::*;
+use fmi_layer::fmi_sys::fmi2::*;
 use hydraulic_damper::ffi;
 use hydraulic_damper::physics::{self, Derived, Params};
 

@@ -10,7 +10,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::ffi::CString;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use fmi_sys::fmi2::*;
+use fmi_layer::fmi_sys::fmi2::*;
 use hydraulic_damper::ffi;
 
 struct Counting;

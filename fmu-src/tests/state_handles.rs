@@ -16,7 +16,7 @@
 use std::ffi::{c_void, CString};
 use std::ptr::null_mut;
 
-use fmi_sys::fmi2::*;
+use fmi_layer::fmi_sys::fmi2::*;
 use hydraulic_damper::{exports3 as f3, ffi as f2};
 
 type C = *mut c_void;

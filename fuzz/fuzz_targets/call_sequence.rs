@@ -29,9 +29,9 @@ use std::ffi::{c_char, c_uint, c_void, CStr, CString};
 use std::ptr::{null, null_mut};
 
 use fmi_sys::fmi2::*;
-use hydraulic_damper::fmi2::state;
-use hydraulic_damper::fmi2::{Kind, Mode};
-use hydraulic_damper::model::table::{Causality, Type, Variability};
+use fmi_layer::fmi2::state;
+use fmi_layer::fmi2::{Kind, Mode};
+use fmi_layer::model::table::{Causality, Type, Variability};
 use hydraulic_damper::variables;
 use hydraulic_damper::{ffi, Damper, Instance};
 use libfuzzer_sys::fuzz_target;
@@ -43,7 +43,7 @@ const SIZE: usize = state::size::<Damper>();
 /// The FMU's log categories (the layer's and the model's), as fmi2SetDebugLogging knows them.
 fn log_categories() -> &'static [(&'static str, &'static str)] {
     static C: std::sync::OnceLock<Vec<(&'static str, &'static str)>> = std::sync::OnceLock::new();
-    C.get_or_init(hydraulic_damper::fmi2::log_categories::<Damper>)
+    C.get_or_init(fmi_layer::fmi2::log_categories::<Damper>)
 }
 
 // ---- the logger -----------------------------------------------------------------------------
@@ -375,7 +375,7 @@ impl F {
 
 /// The states in which the standard allows each function, written from the standard's tables
 /// (FMI 2.0: Co-Simulation section 4.2.4, Model Exchange section 3.2.3), independently of the
-/// FMU's own masks (fmu-src/src/fmi2/machine.rs). A function of the other interface is never
+/// FMU's own masks (fmi-layer/src/fmi2/machine.rs). A function of the other interface is never
 /// allowed.
 fn allowed(f: F, kind: Kind, m: Mode) -> bool {
     use Mode::*;

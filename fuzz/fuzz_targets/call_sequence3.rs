@@ -38,16 +38,16 @@ use std::ptr::{null, null_mut};
 
 use fmi_sys::fmi3::*;
 use hydraulic_damper::exports3 as f3;
-use hydraulic_damper::fmi2::state;
-use hydraulic_damper::fmi2::{Kind, Mode};
-use hydraulic_damper::model::table::{Causality, Type, Variability, Variable};
-use hydraulic_damper::model::Model;
+use fmi_layer::fmi2::state;
+use fmi_layer::fmi2::{Kind, Mode};
+use fmi_layer::model::table::{Causality, Type, Variability, Variable};
+use fmi_layer::model::Model;
 use hydraulic_damper::{Damper, Instance};
 use libfuzzer_sys::fuzz_target;
 
 type Snapshot = state::Snapshot<Damper>;
 const SIZE: usize = state::size::<Damper>();
-const INFO: &hydraulic_damper::model::table::ModelInfo = &<Damper as Model>::INFO;
+const INFO: &fmi_layer::model::table::ModelInfo = &<Damper as Model>::INFO;
 
 const S_OK: fmi3Status = 0;
 const S_WARNING: fmi3Status = 1;
@@ -62,7 +62,7 @@ fn token() -> &'static str {
 
 fn log_categories() -> &'static [(&'static str, &'static str)] {
     static C: std::sync::OnceLock<Vec<(&'static str, &'static str)>> = std::sync::OnceLock::new();
-    C.get_or_init(hydraulic_damper::fmi2::log_categories::<Damper>)
+    C.get_or_init(fmi_layer::fmi2::log_categories::<Damper>)
 }
 
 fn trace() -> bool {
@@ -77,7 +77,7 @@ fn vr_pool() -> &'static [u32] {
     P.get_or_init(|| {
         let mut v: Vec<u32> = INFO.variables.iter().map(|x| x.vr).collect();
         v.extend(INFO.indicators.iter().map(|z| z.vr));
-        v.push(hydraulic_damper::fmi3::TIME_VR);
+        v.push(fmi_layer::fmi3::TIME_VR);
         let max = v.iter().copied().max().unwrap_or(0);
         for bad in [
             max + 1,
@@ -345,7 +345,7 @@ enum F {
 
 /// The states in which FMI 3.0 allows each function (section 2.3 for the common states, 3.2 for
 /// Model Exchange, 4.2 for Co-Simulation without event mode), written out here independently of
-/// the FMU's masks (fmu-src/src/fmi3/machine.rs). The error state is Terminated ("if any function
+/// the FMU's masks (fmi-layer/src/fmi3/machine.rs). The error state is Terminated ("if any function
 /// called in FMU State Setable returns fmi3Error, the FMU enters state Terminated").
 fn allowed(f: F, kind: Kind, m: Mode) -> bool {
     use Mode::*;
@@ -1138,7 +1138,7 @@ impl Harness {
             let mut m = *i.model();
             for (&vr, &x) in vrs.iter().zip(&out) {
                 assert!(x.is_finite(), "fmi3GetFloat64: vr {vr} = {x} with fmi3OK");
-                if vr == hydraulic_damper::fmi3::TIME_VR {
+                if vr == fmi_layer::fmi3::TIME_VR {
                     assert_eq!(x.to_bits(), i.time().to_bits(), "time");
                     continue;
                 }

@@ -4,13 +4,9 @@
 //! variable `time` (value reference 0) and the event indicators as variables (the model's
 //! `indicators`, local Float64).
 
-use hydraulic_damper::fmi3::{self as f3, CS_CAPABILITIES, ME_CAPABILITIES, TIME_VR};
-use hydraulic_damper::model::table::{format_real, Causality, Start, Type, Variable};
-use hydraulic_damper::variables::{
-    DEFAULT_EXPERIMENT, INFO, MAX_DERIVATIVE_ORDER, MODEL_DESCRIPTION, MODEL_IDENTIFIER, UNITS,
-    VARIABLES, VERSION,
-};
-use hydraulic_damper::Damper;
+use fmi_layer::fmi3::{self as f3, CS_CAPABILITIES, ME_CAPABILITIES, TIME_VR};
+use fmi_layer::model::table::{format_real, Causality, ModelInfo, Start, Type, Variable};
+use fmi_layer::model::Model;
 use serde::Serialize;
 
 use super::{initial_of, CategoryXml, DefaultExperiment, LogCategories, UnitDefinitions};
@@ -52,6 +48,7 @@ struct ModelDescription3 {
 
 /// `<ModelExchange>` / `<CoSimulation>`: the capability flags as attributes.
 struct Interface {
+    model_identifier: &'static str,
     flags: &'static [(&'static str, bool)],
     max_output_derivative_order: Option<i32>,
 }
@@ -60,7 +57,7 @@ impl Serialize for Interface {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeStruct;
         let mut st = s.serialize_struct("Interface", self.flags.len() + 2)?;
-        st.serialize_field("@modelIdentifier", MODEL_IDENTIFIER)?;
+        st.serialize_field("@modelIdentifier", self.model_identifier)?;
         for (name, on) in self.flags {
             // serde needs 'static keys: the capability names are 'static.
             let key: &'static str = leak_attr(name);
@@ -230,7 +227,7 @@ fn var3(v: &Variable) -> Var3 {
     }
 }
 
-fn model_variables() -> Vec<Var3> {
+fn model_variables(info: &ModelInfo) -> Vec<Var3> {
     let mut vars = vec![Var3::Float64 {
         common: Common {
             name: "time",
@@ -246,8 +243,8 @@ fn model_variables() -> Vec<Var3> {
         start: None,
         derivative: None,
     }];
-    vars.extend(VARIABLES.iter().map(var3));
-    vars.extend(INFO.indicators.iter().map(|z| Var3::Float64 {
+    vars.extend(info.variables.iter().map(var3));
+    vars.extend(info.indicators.iter().map(|z| Var3::Float64 {
         common: Common {
             name: z.name,
             value_reference: z.vr,
@@ -265,15 +262,16 @@ fn model_variables() -> Vec<Var3> {
     vars
 }
 
-fn model_structure() -> Vec<Unknown3> {
+fn model_structure(info: &ModelInfo) -> Vec<Unknown3> {
     let mut u = Vec::new();
-    for v in VARIABLES
+    for v in info
+        .variables
         .iter()
         .filter(|v| v.causality == Causality::Output)
     {
         u.push(Unknown3::Output(dep(v.vr, Some(v.depends_on))));
     }
-    for v in VARIABLES.iter().filter(|v| v.derivative_of.is_some()) {
+    for v in info.variables.iter().filter(|v| v.derivative_of.is_some()) {
         u.push(Unknown3::ContinuousStateDerivative(dep(
             v.vr,
             Some(v.depends_on),
@@ -281,39 +279,44 @@ fn model_structure() -> Vec<Unknown3> {
     }
     // As in FMI 2.0: the calculated outputs (the state derivative among them) and calculated
     // parameters; dependencies left out ("all").
-    for v in VARIABLES
+    for v in info
+        .variables
         .iter()
         .filter(|v| initial_of(v) == Some("calculated"))
     {
         u.push(Unknown3::InitialUnknown(dep(v.vr, None)));
     }
-    for z in INFO.indicators {
+    for z in info.indicators {
         u.push(Unknown3::EventIndicator(dep(z.vr, Some(z.depends_on))));
     }
     u
 }
 
-/// The FMI 3.0 modelDescription.xml text.
-pub fn render_xml3() -> Result<String, quick_xml::SeError> {
-    let (start, stop, step) = DEFAULT_EXPERIMENT;
+/// The FMI 3.0 modelDescription.xml text of model `M`, from its table (`M::INFO`).
+pub fn render_xml3_for<M: Model>() -> Result<String, quick_xml::SeError> {
+    let info = M::INFO;
+    let (start, stop, step) = info.default_experiment;
     let md = ModelDescription3 {
         fmi_version: "3.0",
-        model_name: MODEL_IDENTIFIER,
-        token: f3::instantiation_token::<Damper>(),
-        description: MODEL_DESCRIPTION,
-        version: VERSION,
+        model_name: info.model_identifier,
+        token: f3::instantiation_token::<M>(),
+        description: info.description,
+        version: info.version,
         generation_tool: "HydraulicDamper build-fmu (Rust, serde + quick-xml)",
         naming: "flat",
         model_exchange: Interface {
+            model_identifier: info.model_identifier,
             flags: ME_CAPABILITIES,
             max_output_derivative_order: None,
         },
         co_simulation: Interface {
+            model_identifier: info.model_identifier,
             flags: CS_CAPABILITIES,
-            max_output_derivative_order: Some(MAX_DERIVATIVE_ORDER),
+            max_output_derivative_order: Some(info.max_output_derivative_order),
         },
         types: TypeDefinitions {
-            types: UNITS
+            types: info
+                .units
                 .iter()
                 .map(|u| Float64Type {
                     name: u.name,
@@ -321,9 +324,9 @@ pub fn render_xml3() -> Result<String, quick_xml::SeError> {
                 })
                 .collect(),
         },
-        units: super::unit_definitions(&INFO),
+        units: super::unit_definitions(info),
         log_categories: LogCategories {
-            categories: hydraulic_damper::fmi2::log_categories::<Damper>()
+            categories: fmi_layer::fmi2::log_categories::<M>()
                 .into_iter()
                 .map(|(name, description)| CategoryXml {
                     name,
@@ -337,10 +340,10 @@ pub fn render_xml3() -> Result<String, quick_xml::SeError> {
             step: format_real(step),
         },
         model_variables: ModelVariables3 {
-            variables: model_variables(),
+            variables: model_variables(info),
         },
         model_structure: ModelStructure3 {
-            unknowns: model_structure(),
+            unknowns: model_structure(info),
         },
     };
     let mut body = String::new();
@@ -356,16 +359,17 @@ fn leak_text(s: String) -> &'static str {
     Box::leak(s.into_boxed_str())
 }
 
-/// The interface table in FMI 3.0 terms (docs/interface-tables.md): the variables of the FMI 3.0
-/// modelDescription.xml grouped by element, causality and variability (from the same table as
-/// the XML; `docs_interface_tables_show_the_fmi3_interface_table` checks that docs/interface-tables.md holds it).
-pub fn interface_table3_markdown() -> String {
+/// The interface table of a model in FMI 3.0 terms (docs/interface-tables.md): the variables of
+/// the FMI 3.0 modelDescription.xml grouped by element, causality and variability (from the same
+/// table as the XML; `docs_interface_tables_show_the_fmi3_interface_table` checks that
+/// docs/interface-tables.md holds the damper's).
+pub fn interface_table3_markdown_of(info: &ModelInfo) -> String {
     let mut rows: Vec<(String, &'static str, Vec<String>)> = vec![(
         "`<Float64>` independent, continuous".into(),
         "— (the time argument of the FMI 2.0 functions)",
         vec![format!("{TIME_VR} time (s)")],
     )];
-    for v in VARIABLES {
+    for v in info.variables {
         let (elem, fmi2) = match v.ty {
             Type::Real => ("Float64", "Real"),
             Type::Integer => ("Int32", "Integer"),
@@ -398,7 +402,7 @@ pub fn interface_table3_markdown() -> String {
     rows.push((
         "`<Float64>` local, continuous (the `<EventIndicator>`s)".into(),
         "— (FMI 2.0 only counts event indicators)",
-        INFO.indicators
+        info.indicators
             .iter()
             .map(|z| format!("{} {} ({})", z.vr, z.name, z.unit.unwrap_or("1")))
             .collect(),
@@ -414,7 +418,18 @@ pub fn interface_table3_markdown() -> String {
 
 #[cfg(test)]
 mod tests {
+    //! The FMI 3.0 renderer over the damper (a dev-dependency; the library names no model).
     use super::*;
+    use hydraulic_damper::variables::{INFO, VARIABLES};
+    use hydraulic_damper::Damper;
+
+    fn render_xml3() -> Result<String, quick_xml::SeError> {
+        render_xml3_for::<Damper>()
+    }
+
+    fn interface_table3_markdown() -> String {
+        interface_table3_markdown_of(&INFO)
+    }
 
     #[test]
     fn fmi3_xml_has_every_variable_with_its_value_reference_and_fmi3_type() {
@@ -480,7 +495,7 @@ mod tests {
     fn the_fmi3_token_differs_from_the_fmi2_guid() {
         assert_ne!(
             f3::instantiation_token::<Damper>(),
-            hydraulic_damper::fmi2::guid::<Damper>()
+            fmi_layer::fmi2::guid::<Damper>()
         );
     }
 }

@@ -1,28 +1,18 @@
 //! Renders `modelDescription.xml` (serde + quick-xml) and `documentation/index.html` from the
 //! variable table of the FMU itself, so value references, names, units, starts and dependencies
-//! cannot drift from what the binary does. Written over any [`Model`]'s table
-//! ([`render_xml_for`], [`render_html_for`]): the damper (`hydraulic_damper::variables`,
-//! [`render_xml`], [`render_html`]) and the quarter-car body (`quarter_car_body::variables`,
-//! [`render_vehicle_xml`], [`render_vehicle_html`]).
+//! cannot drift from what the binary does. Written over any [`Model`]'s table and depending on no
+//! concrete model: [`render_xml_for`], [`render_html_for`], [`fmi3::render_xml3_for`] and the
+//! interface tables ([`interface_table_markdown_of`], [`fmi3::interface_table3_markdown_of`]).
+//! build-fmu hands each model (and its documentation) to them; the unit tests render the
+//! damper's and the quarter car's tables (dev-dependencies only).
 
-use hydraulic_damper::fmi2::{self, CS_CAPABILITIES as CAPABILITIES, ME_CAPABILITIES};
-use hydraulic_damper::model::table::{
-    format_real, Causality, ModelInfo, Range, Start, Type, Variable,
-};
-use hydraulic_damper::model::Model;
-#[cfg(test)]
-use hydraulic_damper::variables::{INFO, VARIABLES};
-use hydraulic_damper::Damper;
-use quarter_car_body::QuarterCar;
-
-#[cfg(test)]
-fn guid() -> String {
-    fmi2::guid::<Damper>()
-}
+use fmi_layer::fmi2::{self, CS_CAPABILITIES as CAPABILITIES, ME_CAPABILITIES};
+use fmi_layer::model::table::{format_real, Causality, ModelInfo, Range, Start, Type, Variable};
+use fmi_layer::model::Model;
 use serde::Serialize;
 
 pub mod fmi3;
-pub use fmi3::render_xml3;
+pub use fmi3::render_xml3_for;
 
 #[derive(Serialize)]
 #[serde(rename = "fmiModelDescription")]
@@ -273,8 +263,6 @@ pub const LICENSE: &str = env!("CARGO_PKG_LICENSE");
 /// The paper the model implements (docs/model.md).
 pub const PAPER_TITLE: &str =
     "Analysis of a Modified Passive Hydraulic Damper with Variable Damping Characteristics";
-/// docs/model.md, rendered into documentation/index.html.
-pub const MODEL_MD: &str = include_str!("../../docs/model.md");
 
 /// Where the generation time comes from (reproducible builds: never the wall clock).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -493,16 +481,6 @@ fn model_structure(info: &ModelInfo) -> ModelStructure {
     }
 }
 
-/// The damper's modelDescription.xml text.
-pub fn render_xml() -> Result<String, quick_xml::SeError> {
-    render_xml_for::<Damper>()
-}
-
-/// The quarter-car body's modelDescription.xml text.
-pub fn render_vehicle_xml() -> Result<String, quick_xml::SeError> {
-    render_xml_for::<QuarterCar>()
-}
-
 /// The modelDescription.xml text of model `M`, from its table (`M::INFO`).
 pub fn render_xml_for<M: Model>() -> Result<String, quick_xml::SeError> {
     let info = M::INFO;
@@ -576,13 +554,7 @@ fn html_escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-/// The damper's variable table as Markdown rows (used by the HTML page and checked against
-/// docs/interface-tables.md).
-pub fn variable_rows() -> Vec<[String; 8]> {
-    variable_rows_of(Damper::INFO)
-}
-
-/// The variable table of a model as Markdown rows.
+/// The variable table of a model as Markdown rows (the HTML page's table).
 pub fn variable_rows_of(info: &ModelInfo) -> Vec<[String; 8]> {
     info.variables
         .iter()
@@ -607,12 +579,7 @@ pub fn variable_rows_of(info: &ModelInfo) -> Vec<[String; 8]> {
         .collect()
 }
 
-/// The damper's interface table in Markdown, as docs/interface-tables.md shows it.
-pub fn interface_table_markdown() -> String {
-    interface_table_markdown_of(Damper::INFO)
-}
-
-/// The interface table of a model in Markdown.
+/// The interface table of a model in Markdown, as docs/interface-tables.md shows it.
 pub fn interface_table_markdown_of(info: &ModelInfo) -> String {
     let mut t = String::from(
         "| vr | name | causality | variability | type | unit | start | description |\n|---|---|---|---|---|---|---|---|\n",
@@ -623,45 +590,12 @@ pub fn interface_table_markdown_of(info: &ModelInfo) -> String {
     t
 }
 
-/// docs/model.md as HTML (CommonMark with tables, pulldown-cmark).
-pub fn model_html() -> String {
-    markdown_html(MODEL_MD)
-}
-
 /// Markdown as HTML (CommonMark with tables, pulldown-cmark).
 pub fn markdown_html(md: &str) -> String {
     let opts = pulldown_cmark::Options::ENABLE_TABLES;
     let mut out = String::new();
     pulldown_cmark::html::push_html(&mut out, pulldown_cmark::Parser::new_ext(md, opts));
     out
-}
-
-/// docs/vehicle-fmu.md, rendered into the quarter-car body's documentation/index.html.
-pub const VEHICLE_MD: &str = include_str!("../../docs/vehicle-fmu.md");
-
-/// The quarter-car body's documentation/index.html (docs/vehicle-fmu.md, the variable table, the
-/// capabilities).
-pub fn render_vehicle_html() -> String {
-    render_html_for::<QuarterCar>(
-        "In Model Exchange the four continuous states are x_s, v_s, x_u, v_u (no event \
-indicators); in Co-Simulation fmi2DoStep integrates them with classical RK4 on internal steps of at \
-most h_sub, split at the bump's edges.",
-        "Outputs s_rel, v_rel depend on the states only (no direct feedthrough to the damper); a_s, \
-a_u and the tyre loads are direct feedthrough of the inputs f and x_i.",
-        VEHICLE_MD,
-    )
-}
-
-/// documentation/index.html: the model documentation (docs/model.md: the paper, the equations,
-/// the decisions, the sign convention), the variable table and the capabilities.
-pub fn render_html() -> String {
-    render_html_for::<Damper>(
-        "In Model Exchange <code>energy</code> is the continuous state (der(energy) = lossPower) and the
-valve a discrete state with two event indicators, v_rel - v_open and v_rel + v_open.",
-        "Outputs are direct feedthrough: after fmi2SetReal of the inputs, fmi2GetReal returns the outputs
-for those inputs at the same communication point.",
-        MODEL_MD,
-    )
 }
 
 /// documentation/index.html of model `M`: two paragraphs of HTML (`states`: its states and
@@ -719,8 +653,30 @@ greater than its <code>min</code>, its description says so.</p>
 
 #[cfg(test)]
 mod tests {
+    //! The renderer over the two models of the workspace (dev-dependencies; the library itself
+    //! names no model). The HTML pages with their model texts are tested in build-fmu
+    //! (`build-fmu/src/models.rs`), which holds those texts.
     use super::*;
+    use hydraulic_damper::variables::{INFO, VARIABLES};
+    use hydraulic_damper::Damper;
+    use quarter_car_body::QuarterCar;
     use std::path::Path;
+
+    fn render_xml() -> Result<String, quick_xml::SeError> {
+        render_xml_for::<Damper>()
+    }
+
+    fn render_vehicle_xml() -> Result<String, quick_xml::SeError> {
+        render_xml_for::<QuarterCar>()
+    }
+
+    fn guid() -> String {
+        fmi2::guid::<Damper>()
+    }
+
+    fn interface_table_markdown() -> String {
+        interface_table_markdown_of(Damper::INFO)
+    }
 
     #[test]
     fn xml_has_every_variable_with_its_value_reference() {
@@ -877,16 +833,6 @@ mod tests {
     }
 
     #[test]
-    fn html_includes_the_model_documentation_and_the_paper_title() {
-        let html = render_html();
-        assert!(html.contains(PAPER_TITLE));
-        assert!(html.contains("<h1>The damper model</h1>"));
-        assert!(html.contains("D14"));
-        assert!(html.contains("<table>"), "the markdown tables are rendered");
-        assert!(!html.contains("shared/paper"));
-    }
-
-    #[test]
     fn every_calculated_output_is_an_initial_unknown() {
         let ms = model_structure(&INFO);
         for u in &ms.outputs.unknowns {
@@ -932,10 +878,6 @@ mod tests {
         assert!(xml.contains("maxOutputDerivativeOrder=\"0\""));
         // the road's declared range
         assert!(xml.contains("min=\"0\" max=\"2\" start=\"0\""));
-        let html = render_vehicle_html();
-        assert!(html.contains("<h1>QuarterCarBody "));
-        assert!(html.contains("<title>QuarterCarBody</title>"));
-        assert!(!html.contains("relief valve"));
     }
 
     #[test]

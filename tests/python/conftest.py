@@ -10,7 +10,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
 #: What target/fmu/HydraulicDamper.fmu is built from (as the Rust tests' common::is_up_to_date).
-FMU_SOURCES = ("fmu-src", "modelDescription", "build-fmu", "Cargo.toml", "Cargo.lock")
+FMU_SOURCES = ("fmi-layer", "fmu-src", "modelDescription", "build-fmu", "Cargo.toml", "Cargo.lock")
 
 
 def _newest_mtime(path: pathlib.Path) -> float:

@@ -3,7 +3,7 @@
 FMI 2.0 (section 4.2.4, "State Machine of Calling Sequence from Master to Slave") ends with a
 table: one row per function, one column per state of the slave, a cross where the function may
 be called. That table is written out below as data (FMI2_CS_TABLE), independently of the FMU's
-own mask (fmu-src/src/instance.rs), and every function is called in every state this FMU can
+own mask (fmi-layer/src/fmi2/machine.rs), and every function is called in every state this FMU can
 be driven to:
 
 * where the table allows the call, the FMU must not refuse it for the state (no "illegal call

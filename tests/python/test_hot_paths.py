@@ -1,7 +1,7 @@
 """The hot paths of the CS step and the ME stage calls run outside the FFI panic guard.
 
-fmu-src/src/fmi2/ffi.rs: fmi2SetReal, fmi2GetReal, fmi2DoStep (a Co-Simulation step) and
-fmi2SetTime, fmi2GetDerivatives, fmi2GetEventIndicators (a Model Exchange stage): each first
+fmi-layer/src/fmi2/ffi.rs (the FMI layer, compiled into each model's library): fmi2SetReal,
+fmi2GetReal, fmi2DoStep (a Co-Simulation step) and fmi2SetTime, fmi2GetDerivatives, fmi2GetEventIndicators (a Model Exchange stage): each first
 tries the instance's `try_*_hot` method without `catch_unwind` (no call logging, after initialization, the usual
 call), and otherwise calls its guarded general entry (`*_guarded`, which catches panics and makes
 the messages). That is sound only if the hot code cannot panic or allocate: no bounds check, no
@@ -137,5 +137,5 @@ def test_the_vehicle_fmus_hot_entry_points_are_panic_free_too(vehicle_so, functi
 def test_the_check_sees_a_panicking_call(linux64_so):
     """The check is not vacuous: the guarded general path itself calls the panic machinery
     (catch_unwind's payload handling, formatting of messages)."""
-    targets = call_targets(linux64_so, "_ZN16hydraulic_damper4fmi23ffi16get_real_guarded", prefix=True)
+    targets = call_targets(linux64_so, "_ZN9fmi_layer4fmi23ffi16get_real_guarded", prefix=True)
     assert any(not ALLOWED.search(t) for t in targets), targets

@@ -275,8 +275,9 @@ def test_the_fmi3_event_mode_refusal_names_has_event_mode(libs, xmls):
 
 # The sources: which XML each directory's messages describe.
 SOURCE_XML = {
-    "fmu-src/src/fmi3": ["fmi3"],
-    "fmu-src/src/fmi2": ["fmi2"],
+    "fmi-layer/src/fmi3": ["fmi3"],
+    "fmi-layer/src/fmi2": ["fmi2"],
+    "fmi-layer/src/model": ["fmi2", "fmi3"],
     "fmu-src/src/model": ["fmi2", "fmi3"],
     "vehicle-fmu/src": ["qcb"],
 }

@@ -14,8 +14,8 @@
 //! with the inputs held (zero-order hold) or following their first derivatives
 //! (`fmi2SetRealInputDerivatives`, order 1) over the step.
 
-use hydraulic_damper::model::table::{ModelInfo, Variable};
-use hydraulic_damper::model::{Model, MAX_INPUTS};
+use fmi_layer::model::table::{ModelInfo, Variable};
+use fmi_layer::model::{Model, MAX_INPUTS};
 
 use crate::variables::{self, Vr};
 
@@ -578,7 +578,7 @@ mod tests {
         };
         let knowns = [Vr::F, Vr::XI, Vr::XS, Vr::VS, Vr::XU, Vr::VU];
         for v in variables::VARIABLES {
-            if v.causality != hydraulic_damper::model::table::Causality::Output {
+            if v.causality != fmi_layer::model::table::Causality::Output {
                 continue;
             }
             for k in knowns {

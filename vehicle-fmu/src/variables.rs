@@ -2,7 +2,7 @@
 //! units, starts, ranges and dependencies (the FMI layer dispatches on it, `modelDescription/`
 //! renders the XML and the HTML documentation from it).
 
-use hydraulic_damper::model::table::{
+use fmi_layer::model::table::{
     build_index, Causality, Indicator, ModelInfo, Range, Start, Type, Unit, Variability, Variable,
 };
 

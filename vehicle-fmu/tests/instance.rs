@@ -1,8 +1,8 @@
-//! The quarter car through the generic FMI 2.0 instance of `hydraulic_damper::fmi2` (no FFI):
+//! The quarter car through the generic FMI 2.0 instance of `fmi_layer::fmi2` (no FFI):
 //! the calling sequence, FMU states, the Model Exchange time hook and directional derivatives
 //! work for a second model as for the damper.
 
-use hydraulic_damper::fmi2::{Instance, Kind, Status};
+use fmi_layer::fmi2::{Instance, Kind, Status};
 use quarter_car_body::QuarterCar;
 
 const F: u32 = 1;

@@ -127,6 +127,7 @@ fn is_up_to_date(root: &Path, fmu: &Path) -> bool {
         return false;
     };
     [
+        "fmi-layer",
         "fmu-src",
         "modelDescription",
         "build-fmu",

@@ -1,12 +1,12 @@
 //! The hydraulic damper as a model core: parameters and their validation, inputs → outputs,
 //! the dissipated energy as a continuous state, the relief valve as a discrete state with its
-//! event indicators, directional derivatives. No FMI here (see `crate::fmi2`).
+//! event indicators, directional derivatives. No FMI here (see `fmi_layer::fmi2`).
 
 pub mod physics;
 pub mod variables;
 
-use crate::model::table::{Causality, Variable};
-use crate::model::{Model, MAX_INPUTS};
+use fmi_layer::model::table::{Causality, Variable};
+use fmi_layer::model::{Model, MAX_INPUTS};
 use physics::{DampOut, Derived, GasOut, Params};
 use variables::Vr;
 
@@ -808,9 +808,10 @@ const STATE_U_REALS: usize = 1;
 const STATE_U_AT: usize = STATE_STOP_AT + 9 + 8 * STATE_STOP_REALS;
 
 impl Model for Damper {
-    const INFO: &'static crate::model::table::ModelInfo = &variables::INFO;
+    const INFO: &'static fmi_layer::model::table::ModelInfo = &variables::INFO;
     const INPUTS: &'static [u32] = &[Vr::SRel as u32, Vr::VRel as u32];
     const STATE_BYTES: usize = STATE_REALS * 8 + 4 + 1 + 4 + 4 + 1 + 4 + 4 + 4 + 1;
+    const CS_DISCRETE_CHANGES: &'static str = "the valve switches inside fmi3DoStep";
 
     fn start() -> Self {
         Damper::default()

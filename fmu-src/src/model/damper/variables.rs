@@ -3,7 +3,7 @@
 //! renders the XML and the HTML documentation from it.
 
 use super::physics::Params;
-use crate::model::table::{
+use fmi_layer::model::table::{
     build_index, Causality, ModelInfo, Range, Start, Type, Unit, Variability, Variable,
 };
 
@@ -468,29 +468,29 @@ pub const ENERGY_NOMINAL: f64 = 10.0;
 /// The four event indicators as variables (FMI 3.0 references them by value reference; FMI 2.0
 /// does not list them): the two relief valves, the two end stops (D17). Value references 300 to
 /// 303 are outside the table.
-pub const INDICATORS: &[crate::model::table::Indicator] = &[
-    crate::model::table::Indicator {
+pub const INDICATORS: &[fmi_layer::model::table::Indicator] = &[
+    fmi_layer::model::table::Indicator {
         vr: 300,
         name: "z_reboundValve",
         unit: Some("m/s"),
         depends_on: &[Vr::VRel as u32, Vr::UOrifice as u32],
         description: "Event indicator v_rel - v_open: crosses zero where the rebound relief valve opens or closes (constant 1 without relief valves)",
     },
-    crate::model::table::Indicator {
+    fmi_layer::model::table::Indicator {
         vr: 301,
         name: "z_compressionValve",
         unit: Some("m/s"),
         depends_on: &[Vr::VRel as u32, Vr::UOrifice as u32],
         description: "Event indicator v_rel + v_open: crosses zero where the compression relief valve opens or closes (constant 1 without relief valves)",
     },
-    crate::model::table::Indicator {
+    fmi_layer::model::table::Indicator {
         vr: 302,
         name: "z_reboundStop",
         unit: Some("m"),
         depends_on: &[Vr::SRel as u32],
         description: "Event indicator s_rel - s_rebound_stop: crosses zero where the rebound stop contact begins or ends (constant 1 without end stops, docs/model.md D17)",
     },
-    crate::model::table::Indicator {
+    fmi_layer::model::table::Indicator {
         vr: 303,
         name: "z_bumpStop",
         unit: Some("m"),

@@ -479,7 +479,7 @@ impl<M: Model> Instance<M> {
         self.run(func, body).unwrap_or_else(|s| s)
     }
 
-    /// Logs the model's events (valve changes) since the last report.
+    /// Logs the model's events (discrete-state changes) since the last report.
     #[inline]
     pub(crate) fn report_events(&mut self) {
         if self.model.has_event() {
@@ -617,7 +617,7 @@ impl<M: Model> Instance<M> {
             c.check_parameters().map_err(Failure::error)?;
             c.check_inputs().map_err(Failure::error)?;
             if me.kind == Kind::ModelExchange {
-                // From here on the valve (a discrete state) changes only at event updates.
+                // From here on the discrete states change only at event updates.
                 c.set_discrete_tracking(false);
                 c.check_inputs().map_err(Failure::error)?;
             }
@@ -732,7 +732,7 @@ impl<M: Model> Instance<M> {
             if vrs.first() == Some(&crate::PANIC_PROBE_VR) {
                 panic!("deliberate panic probe (feature panic-probe)");
             }
-            // On a copy: a call that fails part-way changes nothing (no valve event reported).
+            // On a copy: a call that fails part-way changes nothing (no discrete-state event reported).
             let mut c = me.model;
             for (o, &vr) in out.iter_mut().zip(vrs) {
                 *o = match c.cached_real(vr) {
@@ -1071,7 +1071,8 @@ impl<M: Model> Instance<M> {
     }
 
     /// Σ_j jac[i][j]·seed[j] into `out`, refusing overflow (nothing is written on failure).
-    pub(crate) fn contract(
+    /// Public for the layer's unit tests, which run in a model crate.
+    pub fn contract(
         jac: &[f64],
         rows: &[u32],
         seed: &[f64],
@@ -1314,7 +1315,7 @@ impl<M: Model> Instance<M> {
         })
     }
 
-    /// The event update: the discrete states (the valve) take the values the inputs imply.
+    /// The event update: the discrete states take the values the inputs imply.
     pub fn new_discrete_states(&mut self) -> Result<EventInfo, Status> {
         self.run(Func::NewDiscreteStates, |me| {
             let mut c = me.model;

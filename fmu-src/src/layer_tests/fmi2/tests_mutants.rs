@@ -3,10 +3,10 @@
 //! each interface, the FMU-state framing. Expected values are written out from the FMI 2.0
 //! standard here, independently of `machine.rs` and `state.rs`.
 
-use super::machine::{Func, Kind, Mode, Standard, Status};
-use super::state::{self, Snapshot};
 use super::test_support::{new, ready_kind, Collect, Instance};
 use crate::model::damper::Damper;
+use fmi_layer::fmi2::machine::{Func, Kind, Mode, Standard, Status};
+use fmi_layer::fmi2::state::{self, Snapshot};
 
 // ---- names and interfaces (fmi2FunctionTypes.h, sections 2.1, 3.2, 4.2) ----------------------
 
@@ -109,12 +109,12 @@ fn the_interface_names_are_the_standards() {
 
 #[test]
 fn standards_are_equal_only_to_themselves() {
-    static OTHER: super::machine::Face = super::machine::Face {
+    static OTHER: fmi_layer::fmi2::machine::Face = fmi_layer::fmi2::machine::Face {
         label: "other",
         name: |_| "x",
         allowed: |_, _| 0,
     };
-    let fmi3 = crate::fmi3::FMI3;
+    let fmi3 = fmi_layer::fmi3::FMI3;
     assert_eq!(Standard::Fmi2, Standard::Fmi2);
     assert_eq!(fmi3, fmi3);
     assert_ne!(Standard::Fmi2, fmi3);
@@ -311,7 +311,7 @@ const FMI3_NAMES: &[&str] = &[
 
 #[test]
 fn every_function_has_its_own_fmi3_name() {
-    let fmi3 = crate::fmi3::FMI3;
+    let fmi3 = fmi_layer::fmi3::FMI3;
     let mut funcs: Vec<Func> = Func::ALL.to_vec();
     funcs.extend([
         Func::GetAdjointDerivative,
@@ -415,7 +415,7 @@ fn a_serialized_state_has_the_documented_layout() {
     assert_eq!(b[60], 1);
     assert_eq!(&b[61..69], &2.5f64.to_le_bytes());
     let mut own = Vec::new();
-    use crate::model::Model;
+    use fmi_layer::model::Model;
     model.encode(&mut own);
     assert_eq!(&b[69..n - 8], &own[..]);
     assert_eq!(&b[n - 8..], &fnv1a_64(&b[..n - 8]).to_le_bytes());
@@ -508,8 +508,8 @@ fn a_sealed_blob_with_a_bad_field_is_refused_for_that_field() {
 
 // ---- the damper through the instance (model/damper/mod.rs) -----------------------------------
 
-use crate::model::table::{Causality, Start, Type};
-use crate::model::Model;
+use fmi_layer::model::table::{Causality, Start, Type};
+use fmi_layer::model::Model;
 
 /// fmi2GetReal/Integer/Boolean return the value last set (section 2.1.7), for every parameter of
 /// the table, each set to a value of its own (so that one parameter read as another is seen).
@@ -572,10 +572,10 @@ fn every_parameter_reads_back_the_value_it_was_set_to() {
 
 // ---- the instance's calling-sequence checks and hot paths (fmi2/instance.rs) -----------------
 
-use super::instance::{Category, Failure};
-use crate::model::table::Variability;
+use fmi_layer::fmi2::instance::{Category, Failure};
+use fmi_layer::model::table::Variability;
 
-fn tunable() -> &'static crate::model::table::Variable {
+fn tunable() -> &'static fmi_layer::model::table::Variable {
     Damper::INFO
         .variables
         .iter()
@@ -1503,7 +1503,7 @@ fn held_inputs_add_loss_power_times_the_step_to_energy() {
 /// both cases.
 #[test]
 fn percent_decoding_accepts_lower_and_upper_case_hex() {
-    use super::uri::{file_uri_to_path, percent_decode};
+    use fmi_layer::fmi2::uri::{file_uri_to_path, percent_decode};
     assert_eq!(
         file_uri_to_path("file:///tmp/%c3%a9%2f%7e").as_deref(),
         Some("/tmp/é/~")
@@ -1538,7 +1538,7 @@ fn open_range_ends_are_refused() {
 
 // ---- the rest of fmi2/instance.rs (its full mutation run, docs/mutants.md) ------------------
 
-use super::instance::{guid, CS_CAPABILITIES, ME_CAPABILITIES};
+use fmi_layer::fmi2::instance::{guid, CS_CAPABILITIES, ME_CAPABILITIES};
 
 /// A table start value as f64.
 fn start_of(vr: Vr) -> f64 {
@@ -2165,7 +2165,7 @@ fn the_guid_is_the_fnv1a_128_fingerprint_of_the_interface() {
             extra += &format!("{pre}.{name}={on}\n");
         }
     }
-    let text = crate::model::table::interface_text(Damper::INFO, &extra);
+    let text = fmi_layer::model::table::interface_text(Damper::INFO, &extra);
     let h = format!("{:032x}", fnv1a_128(text.as_bytes()));
     let want = format!(
         "{{{}-{}-{}-{}-{}}}",

@@ -4,6 +4,9 @@
 //! the only `unsafe`). The model core, the validation, the FMU-state bytes and the variable
 //! table are the ones the FMI 2.0 layer uses: an instance is `fmi2::Instance<M>` made with
 //! [`FMI3`] as its standard ([`new_instance`]). This module depends on `fmi2`, never the reverse.
+//!
+//! Its unit tests need a model, so they live in a model crate of the workspace
+//! (`fmu-src/src/layer_tests/fmi3/`).
 
 #[allow(unsafe_code)]
 pub mod ffi;
@@ -46,8 +49,3 @@ pub fn new_instance<M: Model>(
         instantiation_token::<M>(),
     )
 }
-
-#[cfg(test)]
-mod tests;
-#[cfg(test)]
-mod tests_mutants;

@@ -412,7 +412,7 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     logMessage: fmi3LogMessageCallback,
     _intermediateUpdate: fmi3IntermediateUpdateCallback,
 ) -> fmi3Instance {
-    let why = co_simulation_refusal(eventModeUsed, nRequiredIntermediateVariables);
+    let why = co_simulation_refusal::<M>(eventModeUsed, nRequiredIntermediateVariables);
     // SAFETY: per the contract.
     unsafe {
         instantiate(

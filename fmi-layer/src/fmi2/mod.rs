@@ -2,6 +2,9 @@
 //! [`machine`] (the Co-Simulation and Model Exchange state machines as data) ←
 //! [`state`] (FMU states as plain, portable bytes) ← [`instance`] (dispatch from the variable
 //! table, validation, status escalation, logging) ← [`ffi`] (the C ABI, the only `unsafe`).
+//!
+//! Its unit tests need a model, so they live in a model crate of the workspace
+//! (`fmu-src/src/layer_tests/fmi2/`).
 
 #[allow(unsafe_code)]
 pub mod ffi;
@@ -12,10 +15,3 @@ pub mod uri;
 
 pub use instance::{guid, log_categories, Instance, CS_CAPABILITIES, ME_CAPABILITIES};
 pub use machine::{Func, Kind, Mode, Status};
-
-#[cfg(test)]
-mod test_support;
-#[cfg(test)]
-mod tests;
-#[cfg(test)]
-mod tests_mutants;

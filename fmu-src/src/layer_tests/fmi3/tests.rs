@@ -2,9 +2,9 @@
 //! Calls" of each state (sections 2.3 and 3.2), independently of `machine.rs`, and a few calls
 //! through the instance.
 
-use crate::fmi2::instance::Instance;
-use crate::fmi2::machine::{Func, Kind, Mode, Status};
 use crate::model::damper::Damper;
+use fmi_layer::fmi2::instance::Instance;
+use fmi_layer::fmi2::machine::{Func, Kind, Mode, Status};
 
 /// I instantiated, N initialization mode, E event mode, C continuous-time mode, S step mode,
 /// T terminated, R error (FMI 3.0: the error return leaves the FMU in Terminated, so R is T).
@@ -127,7 +127,7 @@ fn fmi3_allowed_state_tables_match_the_standard_function_by_function_and_state_b
             if f == Func::FreeInstance {
                 continue;
             }
-            let name = f.name_in(crate::fmi3::FMI3);
+            let name = f.name_in(fmi_layer::fmi3::FMI3);
             let row = table.iter().find(|(n, _)| *n == name);
             for m in Mode::ALL {
                 if !m.belongs_to(kind)
@@ -136,7 +136,7 @@ fn fmi3_allowed_state_tables_match_the_standard_function_by_function_and_state_b
                     continue;
                 }
                 let want = row.is_some_and(|(_, states)| states.contains(letter(m)));
-                let got = f.allowed_in(crate::fmi3::FMI3, kind) & m.bit() != 0;
+                let got = f.allowed_in(fmi_layer::fmi3::FMI3, kind) & m.bit() != 0;
                 assert_eq!(got, want, "{name} in {m:?} of a {} instance", kind.name());
             }
         }
@@ -146,7 +146,7 @@ fn fmi3_allowed_state_tables_match_the_standard_function_by_function_and_state_b
 #[test]
 fn an_fmi3_instance_names_fmi3_functions_and_escalates_errors() {
     let mut i: Instance<Damper> =
-        crate::fmi3::new_instance("t", Kind::CoSimulation, None, false, None);
+        fmi_layer::fmi3::new_instance("t", Kind::CoSimulation, None, false, None);
     assert_eq!(
         i.enter_initialization_mode3(None, 0.0, Some(1.0)),
         Status::Ok
@@ -177,7 +177,7 @@ fn an_fmi3_instance_names_fmi3_functions_and_escalates_errors() {
 #[test]
 fn fmi2_and_fmi3_states_do_not_mix() {
     let mut a: Instance<Damper> =
-        crate::fmi3::new_instance("a", Kind::CoSimulation, None, false, None);
+        fmi_layer::fmi3::new_instance("a", Kind::CoSimulation, None, false, None);
     let mut b: Instance<Damper> = Instance::new("b", Kind::CoSimulation, None, false, None);
     let h = b.get_fmu_state(None).unwrap();
     let n = b.serialized_size(h).unwrap();
@@ -195,30 +195,32 @@ fn fmi3_refuses_serialized_states_in_fmi2_only_states() {
     // deserialized_fmi2_only_step_state): a blob claiming StepFailed or StepCanceled, states
     // FMI 3.0 does not have, was accepted and would have put the instance into them.
     let mut a: Instance<Damper> =
-        crate::fmi3::new_instance("a", Kind::CoSimulation, None, false, None);
+        fmi_layer::fmi3::new_instance("a", Kind::CoSimulation, None, false, None);
     for mode in [Mode::StepFailed, Mode::StepCanceled, Mode::StepComplete] {
-        let snap = crate::fmi2::state::Snapshot {
+        let snap = fmi_layer::fmi2::state::Snapshot {
             kind: Kind::CoSimulation,
             mode,
             time: 0.0,
             stop_time: None,
             model: Damper::default(),
         };
-        let bytes =
-            crate::fmi2::state::encode(&snap, &crate::fmi3::instantiation_token::<Damper>());
+        let bytes = fmi_layer::fmi2::state::encode(
+            &snap,
+            &fmi_layer::fmi3::instantiation_token::<Damper>(),
+        );
         let r = a.deserialize(&bytes, None);
         assert_eq!(r.is_ok(), mode == Mode::StepComplete, "{mode:?}");
     }
     // The FMI 2.0 layer still takes them (fmi2GetFMUstate can hold StepFailed/StepCanceled).
     let mut b: Instance<Damper> = Instance::new("b", Kind::CoSimulation, None, false, None);
-    let snap = crate::fmi2::state::Snapshot {
+    let snap = fmi_layer::fmi2::state::Snapshot {
         kind: Kind::CoSimulation,
         mode: Mode::StepFailed,
         time: 0.0,
         stop_time: None,
         model: Damper::default(),
     };
-    let bytes = crate::fmi2::state::encode(&snap, &crate::fmi2::guid::<Damper>());
+    let bytes = fmi_layer::fmi2::state::encode(&snap, &fmi_layer::fmi2::guid::<Damper>());
     assert!(b.deserialize(&bytes, None).is_ok());
 }
 
@@ -226,7 +228,7 @@ fn fmi3_refuses_serialized_states_in_fmi2_only_states() {
 #[derive(Clone, Default)]
 struct Collect(std::sync::Arc<std::sync::Mutex<Vec<String>>>);
 
-impl crate::fmi2::instance::Logger for Collect {
+impl fmi_layer::fmi2::instance::Logger for Collect {
     fn log(&self, _name: &str, _status: Status, _category: &str, message: &str) {
         self.0.lock().unwrap().push(message.into());
     }
@@ -256,17 +258,17 @@ fn assert_flags_as_rendered(message: &str, flags: &[(&str, bool)]) -> usize {
 
 #[test]
 fn co_simulation_refusals_state_the_flags_as_the_model_description_renders_them() {
-    use crate::fmi3::instance::co_simulation_refusal;
-    use crate::fmi3::CS_CAPABILITIES;
-    assert_eq!(co_simulation_refusal(false, 0), None);
-    let event = co_simulation_refusal(true, 0).unwrap();
+    use fmi_layer::fmi3::instance::co_simulation_refusal;
+    use fmi_layer::fmi3::CS_CAPABILITIES;
+    assert_eq!(co_simulation_refusal::<Damper>(false, 0), None);
+    let event = co_simulation_refusal::<Damper>(true, 0).unwrap();
     assert!(event.starts_with("eventModeUsed = true"));
     assert_eq!(
         assert_flags_as_rendered(&event, CS_CAPABILITIES),
         1,
         "{event}"
     );
-    let required = co_simulation_refusal(false, 2).unwrap();
+    let required = co_simulation_refusal::<Damper>(false, 2).unwrap();
     assert!(required.starts_with("nRequiredIntermediateVariables = 2"));
     assert_eq!(
         assert_flags_as_rendered(&required, CS_CAPABILITIES),
@@ -277,10 +279,10 @@ fn co_simulation_refusals_state_the_flags_as_the_model_description_renders_them(
 
 #[test]
 fn fmi3_array_lengths_are_refused_in_fmi3_words() {
-    use crate::fmi3::ffi::{me_count, MeArray};
-    use crate::model::Model;
+    use fmi_layer::fmi3::ffi::{me_count, MeArray};
+    use fmi_layer::model::Model;
     let log = Collect::default();
-    let mut i: Instance<Damper> = crate::fmi3::new_instance(
+    let mut i: Instance<Damper> = fmi_layer::fmi3::new_instance(
         "t",
         Kind::ModelExchange,
         Some(Box::new(log.clone())),
@@ -355,9 +357,9 @@ fn a_too_small_serialization_buffer_names_the_size_function_of_the_instances_sta
         ),
     ] {
         let log = Collect::default();
-        let cb: Option<Box<dyn crate::fmi2::instance::Logger>> = Some(Box::new(log.clone()));
+        let cb: Option<Box<dyn fmi_layer::fmi2::instance::Logger>> = Some(Box::new(log.clone()));
         let mut i: Instance<Damper> = if fmi3 {
-            crate::fmi3::new_instance("t", Kind::CoSimulation, cb, false, None)
+            fmi_layer::fmi3::new_instance("t", Kind::CoSimulation, cb, false, None)
         } else {
             Instance::new("t", Kind::CoSimulation, cb, false, None)
         };

@@ -10,7 +10,7 @@ use crate::model::table::{Causality, Indicator};
 use crate::model::Model;
 
 /// The capability flags of FMI 3.0 `<CoSimulation>` (each implemented; `hasEventMode` is
-/// false: the valve switches inside fmi3DoStep, which never asks for event handling).
+/// false: the discrete states change inside fmi3DoStep, which never asks for event handling).
 pub const CS_CAPABILITIES: &[(&str, bool)] = &[
     ("needsExecutionTool", false),
     ("canBeInstantiatedOnlyOncePerProcess", false),
@@ -28,13 +28,14 @@ pub const CS_CAPABILITIES: &[(&str, bool)] = &[
 
 /// Why fmi3InstantiateCoSimulation refuses its arguments (`None`: it accepts them). Each reason
 /// states the `<CoSimulation>` flag of [`CS_CAPABILITIES`] (as modelDescription.xml renders it)
-/// that the request contradicts.
-pub fn co_simulation_refusal(
+/// that the request contradicts, and (event mode) how model `M`'s discrete states change instead
+/// ([`Model::CS_DISCRETE_CHANGES`]).
+pub fn co_simulation_refusal<M: Model>(
     event_mode_used: bool,
     n_required_intermediate: usize,
 ) -> Option<String> {
     if event_mode_used {
-        Some("eventModeUsed = true, but this FMU has no event mode in Co-Simulation (hasEventMode = false in modelDescription.xml): the valve switches inside fmi3DoStep".to_string())
+        Some(format!("eventModeUsed = true, but this FMU has no event mode in Co-Simulation (hasEventMode = false in modelDescription.xml): {}", M::CS_DISCRETE_CHANGES))
     } else if n_required_intermediate > 0 {
         Some(format!(
             "nRequiredIntermediateVariables = {n_required_intermediate}, but no variable has intermediateUpdate = true (providesIntermediateUpdate = false)"

@@ -408,8 +408,6 @@ pub unsafe fn free_fmu_state_at<M: Model>(i: &mut Instance<M>, at: HandleArg, h:
     s
 }
 
-/// Writes the 44 exported `fmi2*` functions for the model type `$model` (a path such as
-/// `crate::model::damper::Damper`), in a module `$module`. One cdylib exports one model.
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __fmi2_getter {
@@ -508,6 +506,10 @@ macro_rules! __fmi2_me_array_getter_hot {
     };
 }
 
+/// Writes the 44 exported `fmi2*` functions for the model type `$model` (a path to a type that
+/// implements [`Model`](crate::model::Model), e.g. `crate::model::MyModel`), in a module
+/// `$module`. One cdylib exports one model. The macro names this crate only by `$crate` paths:
+/// the model crate needs `fmi-layer` as its only dependency.
 #[macro_export]
 macro_rules! export_fmi2 {
     ($module:ident, $model:ty) => {

@@ -4,12 +4,12 @@
 //! expected values are written out here from the FMI 3.0 standard's text and the paper's
 //! formulas, never taken from the code under test.
 
-use crate::fmi2::instance::{Instance as Inst, Logger};
-use crate::fmi2::machine::{Func, Kind, Mode, Status};
 use crate::model::damper::variables::Vr;
 use crate::model::damper::Damper;
-use crate::model::table::Start;
-use crate::model::Model;
+use fmi_layer::fmi2::instance::{Instance as Inst, Logger};
+use fmi_layer::fmi2::machine::{Func, Kind, Mode, Status};
+use fmi_layer::model::table::Start;
+use fmi_layer::model::Model;
 use std::sync::{Arc, Mutex};
 
 type Instance = Inst<Damper>;
@@ -31,7 +31,7 @@ impl Collect {
 
 fn new3(kind: Kind) -> (Instance, Collect) {
     let log = Collect::default();
-    let i = crate::fmi3::new_instance("t", kind, Some(Box::new(log.clone())), false, None);
+    let i = fmi_layer::fmi3::new_instance("t", kind, Some(Box::new(log.clone())), false, None);
     (i, log)
 }
 
@@ -94,7 +94,7 @@ fn close(got: f64, want: f64, what: &str) {
 /// indicators as variables) is another than the FMI 2.0 one, so it is not the FMI 2.0 GUID.
 #[test]
 fn the_instantiation_token_is_a_guid_of_its_own() {
-    let token = crate::fmi3::instantiation_token::<Damper>();
+    let token = fmi_layer::fmi3::instantiation_token::<Damper>();
     let inner = token
         .strip_prefix('{')
         .and_then(|t| t.strip_suffix('}'))
@@ -111,7 +111,7 @@ fn the_instantiation_token_is_a_guid_of_its_own() {
             .all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b))),
         "{token}"
     );
-    assert_ne!(token, crate::fmi2::guid::<Damper>());
+    assert_ne!(token, fmi_layer::fmi2::guid::<Damper>());
     // The instance made for FMI 3.0 carries it (it seals the serialized FMU states).
     let (i, _) = new3(Kind::CoSimulation);
     assert_eq!(i.guid(), token);
@@ -248,7 +248,7 @@ fn variable_dependencies_follow_the_papers_equations() {
             assert_eq!(i.number_of_dependencies(vr), Ok(deps.len()), "{vr}");
             let want: Vec<_> = deps
                 .iter()
-                .map(|&d| (d, crate::fmi3::DependencyKind::Dependent))
+                .map(|&d| (d, fmi_layer::fmi3::DependencyKind::Dependent))
                 .collect();
             assert_eq!(i.dependencies(vr, deps.len()), Ok(want), "{vr}");
             assert_eq!(

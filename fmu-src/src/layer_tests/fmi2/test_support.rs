@@ -1,9 +1,9 @@
 //! Fixtures shared by the FMI 2.0 layer's unit tests (`tests.rs`, `tests_mutants.rs`): a logger
 //! that collects the messages, and damper instances in their first states.
 
-use super::instance::{Instance as Inst, Logger};
-use super::machine::{Kind, Status};
 use crate::model::damper::Damper;
+use fmi_layer::fmi2::instance::{Instance as Inst, Logger};
+use fmi_layer::fmi2::machine::{Kind, Status};
 use std::sync::{Arc, Mutex};
 
 pub type Instance = Inst<Damper>;

@@ -2,10 +2,10 @@
 //! FMU states, derivatives, Model Exchange events. Expected values are written out from the
 //! paper's formulas here, not taken from the physics module.
 
-use super::machine::{Func, Kind, Mode, Status};
 use super::test_support::{new, ready_kind, Collect, Instance};
 use crate::physics::{Derived, Params};
 use crate::variables::Vr;
+use fmi_layer::fmi2::machine::{Func, Kind, Mode, Status};
 
 fn ready() -> (Instance, Collect) {
     ready_kind(Kind::CoSimulation)
