@@ -261,9 +261,8 @@ pub fn guid_of(text: &str) -> String {
     )
 }
 
-/// Tests written to kill the mutants that `scripts/mutants.sh` found surviving here
-/// (docs/mutants.md): the attribute texts against the FMI standards' spelling, the GUID hash
-/// against the FNV specification's published test vectors.
+/// The attribute texts against the FMI standards' spelling, the GUID hash against the FNV
+/// specification's published test vectors.
 #[cfg(test)]
 mod tests {
     use super::*;

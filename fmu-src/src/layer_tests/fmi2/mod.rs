@@ -1,6 +1,12 @@
-//! Unit tests of the FMI 2.0 layer (`fmi_layer::fmi2`) with the damper.
+//! Unit tests of the FMI 2.0 layer (`fmi_layer::fmi2`) with the damper, by what they check.
 
-mod state;
+mod calling_sequence;
+mod co_simulation;
+mod derivatives;
+mod fmu_state;
+mod instantiation;
+mod logging;
+mod model_exchange;
 mod test_support;
 mod tests;
-mod tests_mutants;
+mod variable_access;

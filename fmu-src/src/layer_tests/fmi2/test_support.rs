@@ -1,9 +1,11 @@
-//! Fixtures shared by the FMI 2.0 layer's unit tests (`tests.rs`, `tests_mutants.rs`): a logger
+//! Fixtures shared by the FMI 2.0 layer's unit tests (`tests.rs` and the files by concern): a logger
 //! that collects the messages, and damper instances in their first states.
 
 use crate::model::damper::Damper;
 use fmi_layer::fmi2::instance::{Instance as Inst, Logger};
 use fmi_layer::fmi2::machine::{Kind, Status};
+use fmi_layer::model::table::{Type, Variability};
+use fmi_layer::model::Model;
 use std::sync::{Arc, Mutex};
 
 pub type Instance = Inst<Damper>;
@@ -48,4 +50,12 @@ pub fn ready_kind(kind: Kind) -> (Instance, Collect) {
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     assert_eq!(i.exit_initialization_mode(), Status::Ok);
     (i, log)
+}
+
+pub fn tunable() -> &'static fmi_layer::model::table::Variable {
+    Damper::INFO
+        .variables
+        .iter()
+        .find(|v| v.variability == Variability::Tunable && v.ty == Type::Real)
+        .expect("the damper has tunable Real parameters")
 }
