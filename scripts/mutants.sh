@@ -14,8 +14,8 @@
 #        model    the model core: fmu-src/src/model/damper/mod.rs, and fmi-layer/src/model/mod.rs,
 #                 model/table.rs (the Model trait, the table types)
 #        machine  the state machines: fmi-layer/src/fmi2/machine.rs, fmi3/machine.rs
-#        layer    the rest of the FMI layer: fmi-layer/src/fmi2/instance.rs, state.rs, uri.rs,
-#                 fmi3/instance.rs
+#        layer    the rest of the FMI layer: fmi-layer/src/fmi2/instance/*.rs (the instance,
+#                 split by concern), state.rs, uri.rs, fmi3/instance.rs
 #        all      all of the above (the default)
 #   FILE: any file of fmu-src/src or fmi-layer/src (e.g. fmi-layer/src/fmi2/state.rs).
 # The ffi.rs files (the export_fmi2!/export_fmi3! macros) are not mutated: cargo-mutants does
@@ -55,7 +55,7 @@ layer=fmi-layer/src
 set_physics=($src/model/damper/physics.rs)
 set_model=($src/model/damper/mod.rs $layer/model/mod.rs $layer/model/table.rs)
 set_machine=($layer/fmi2/machine.rs $layer/fmi3/machine.rs)
-set_layer=($layer/fmi2/instance.rs $layer/fmi2/state.rs $layer/fmi2/uri.rs $layer/fmi3/instance.rs)
+set_layer=($layer/fmi2/instance/*.rs $layer/fmi2/state.rs $layer/fmi2/uri.rs $layer/fmi3/instance.rs)
 
 files=()
 extra=()
@@ -115,7 +115,7 @@ for f in "${files[@]}"; do
   # the hot paths, FMU-state handles through the C ABI), which costs a second compile of the
   # library and two links per mutant.
   case "$f" in
-    */instance.rs) tests=() ;;
+    */instance.rs | */fmi2/instance/*.rs) tests=() ;;
     *) tests=(--cargo-test-arg=--lib) ;;
   esac
   "$bin" mutants "${packages[@]}" --file "$f" --output "$dir" "${mode[@]}" \

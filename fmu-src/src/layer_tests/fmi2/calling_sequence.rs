@@ -4,7 +4,7 @@
 //! and the FMI 3.0 names and masks of the shared layer (fmi3FunctionTypes.h).
 //!
 //! Expected values are written out here from the FMI 2.0 standard and the paper's formulas,
-//! never taken from the code under test (the layer's `machine.rs`, `state.rs`, `instance.rs`).
+//! never taken from the code under test (the layer's `machine.rs`, `state.rs`, `instance/`).
 
 use super::test_support::{new, Collect, Instance};
 use crate::variables::Vr;

@@ -4,7 +4,7 @@
 //! of live states.
 //!
 //! Expected values are written out here from the FMI 2.0 standard and the paper's formulas,
-//! never taken from the code under test (the layer's `machine.rs`, `state.rs`, `instance.rs`).
+//! never taken from the code under test (the layer's `machine.rs`, `state.rs`, `instance/`).
 
 use super::test_support::{new, ready_kind};
 use crate::model::damper::Damper;

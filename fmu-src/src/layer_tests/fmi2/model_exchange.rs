@@ -2,7 +2,7 @@
 //! fmi2CompletedIntegratorStep, fmi2SetTime, the hot paths of the stage calls, array lengths.
 //!
 //! Expected values are written out here from the FMI 2.0 standard and the paper's formulas,
-//! never taken from the code under test (the layer's `machine.rs`, `state.rs`, `instance.rs`).
+//! never taken from the code under test (the layer's `machine.rs`, `state.rs`, `instance/`).
 
 use super::test_support::{ready_kind, Collect, Instance};
 use crate::model::damper::Damper;

@@ -4,7 +4,7 @@
 //! and outputs and calculated parameters against the paper's formulas.
 //!
 //! Expected values are written out here from the FMI 2.0 standard and the paper's formulas,
-//! never taken from the code under test (the layer's `machine.rs`, `state.rs`, `instance.rs`).
+//! never taken from the code under test (the layer's `machine.rs`, `state.rs`, `instance/`).
 
 use super::test_support::tunable;
 use super::test_support::{new, ready_kind, Instance};
