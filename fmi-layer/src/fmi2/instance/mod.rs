@@ -2,15 +2,16 @@
 //! core ([`Model`]), in safe Rust. Written once; each model and the FFI reuse it.
 //!
 //! Every FMI call goes through [`Instance::run`], which logs the call, checks the calling
-//! sequence against the allowed-state masks of [`Func`] (the one place where it is enforced),
-//! runs the body and turns a failure into a logged message and an escalated state
+//! sequence against the allowed-state masks of [`Func`](super::machine::Func) (the one place
+//! where it is enforced), runs the body and turns a failure into a logged message and an escalated state
 //! (fmi2Error → the Error state, fmi2Fatal → Fatal). Setters are transactional: a batch with one
 //! bad value changes nothing. The hot paths (inputs, fmi2DoStep, outputs, Model Exchange stages)
 //! are plain compares with cold, non-inlined failure paths and no allocation.
 //!
 //! This file holds the types, the construction and the accessors; the methods are split by
-//! concern into [`calls`] (the calling sequence and logging, the lifecycle), [`variables`]
-//! (variable access), [`derivatives`], [`co_simulation`], [`model_exchange`] and [`fmu_state`].
+//! concern into `calls.rs` (the calling sequence and logging, the lifecycle), `variables.rs`
+//! (variable access), `derivatives.rs`, `co_simulation.rs`, `model_exchange.rs` and
+//! `fmu_state.rs`.
 
 use super::machine::{Kind, Mode, Standard, Status};
 use super::state::Snapshot;
