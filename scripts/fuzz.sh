@@ -106,7 +106,7 @@ if [ -n "$fuzz_log" ]; then
   elif [ ${#failed_regressions[@]} -gt 0 ]; then result="regressions FAILED (${#failed_regressions[@]})";
   else result="ok: no crash, no finding"; fi
   rev=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
-  if [ -n "$(git status --porcelain -- fmu-src fuzz 2>/dev/null | grep -v '^??' || true)" ]; then rev="$rev+uncommitted-fmu-src-or-fuzz"; fi
+  if [ -n "$(git status --porcelain -- fmi-layer fmu-src fuzz 2>/dev/null | grep -v '^??' || true)" ]; then rev="$rev+uncommitted-fmi-layer-fmu-src-or-fuzz"; fi
   printf '%s  commit %s  %s  %ss  args "%s"  executions %s  corpus %s  regressions %s/%s passed  %s\n' \
     "$(date -u +%Y-%m-%dT%H:%M:%SZ)" "$rev" "$target" "$((t_end - t_run))" "$*" "$execs" \
     "$corpus_n" "$((n_reg - ${#failed_regressions[@]}))" "$n_reg" "$result" >>"$fuzz_log"
