@@ -24,7 +24,10 @@
 //! `quarter-car-body`, `vehicle-fmu/`), for the same platforms into
 //! `<out dir>/QuarterCarBody.fmu` (FMI 2.0 CS + ME), and zips the SSP package
 //! `target/ssp/QuarterCar.ssp` (with `--out`: `<out dir>/QuarterCar.ssp`): `SystemStructure.ssd` (from `ssp/QuarterCar.ssd`), and under
-//! `resources/` both FMUs, the parameter sets `ssp/*.ssv` and the damper presets `presets/*.ssv`.
+//! `resources/` both FMUs, the parameter sets `ssp/*.ssv` and the damper presets `presets/*.ssv`;
+//! the same way the full-car body (crate `full-car-body`, `fullcar-fmu/`) into
+//! `<out dir>/FullCarBody.fmu` and the package `target/ssp/FullCar.ssp` (from `ssp/FullCar.ssd`:
+//! the body and four damper instances).
 
 mod platforms;
 
@@ -33,6 +36,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use full_car_body::variables::MODEL_IDENTIFIER as FULLCAR_IDENTIFIER;
 use hydraulic_damper::variables::MODEL_IDENTIFIER;
 use platforms::{Platform, Toolchain};
 use quarter_car_body::variables::MODEL_IDENTIFIER as VEHICLE_IDENTIFIER;
@@ -235,6 +239,32 @@ const DAMPER: Crate = Crate {
 const VEHICLE: Crate = Crate {
     package: "quarter-car-body",
     lib: "quarter_car_body",
+};
+const FULLCAR: Crate = Crate {
+    package: "full-car-body",
+    lib: "full_car_body",
+};
+
+/// A body FMU of the workspace on the generic layer (FMI 2.0 only): its crate, model
+/// identifier, modelDescription.xml and documentation page.
+struct Body {
+    krate: Crate,
+    identifier: &'static str,
+    xml: fn() -> Result<String, String>,
+    html: fn() -> String,
+}
+
+const QUARTER_CAR: Body = Body {
+    krate: VEHICLE,
+    identifier: VEHICLE_IDENTIFIER,
+    xml: || model_description::render_vehicle_xml().map_err(|e| e.to_string()),
+    html: model_description::render_vehicle_html,
+};
+const FULL_CAR: Body = Body {
+    krate: FULLCAR,
+    identifier: FULLCAR_IDENTIFIER,
+    xml: || model_description::render_fullcar_xml().map_err(|e| e.to_string()),
+    html: model_description::render_fullcar_html,
 };
 
 /// Builds the cdylib for `p` and returns the path of the file cargo wrote.
@@ -466,23 +496,27 @@ fn run() -> Result<PathBuf, String> {
     write_fmu(&out3, &entries3)?;
     println!("wrote {}", out3.display());
     if opts.features.is_none() {
-        let vehicle = out.with_file_name(format!("{VEHICLE_IDENTIFIER}.fmu"));
-        build_vehicle(&opts.platforms, &root, &target, &bin_dir, &vehicle)?;
-        println!("wrote {}", vehicle.display());
-        // target/ssp/ by default; beside the FMUs when --out names another place.
-        let ssp = if out == target.join("fmu").join(format!("{MODEL_IDENTIFIER}.fmu")) {
-            target.join("ssp").join("QuarterCar.ssp")
-        } else {
-            out.with_file_name("QuarterCar.ssp")
-        };
-        write_ssp(&root, &out, &vehicle, &ssp)?;
-        println!("wrote {}", ssp.display());
+        let default_out = out == target.join("fmu").join(format!("{MODEL_IDENTIFIER}.fmu"));
+        for (body, package) in [(&QUARTER_CAR, "QuarterCar"), (&FULL_CAR, "FullCar")] {
+            let vehicle = out.with_file_name(format!("{}.fmu", body.identifier));
+            build_vehicle(body, &opts.platforms, &root, &target, &bin_dir, &vehicle)?;
+            println!("wrote {}", vehicle.display());
+            // target/ssp/ by default; beside the FMUs when --out names another place.
+            let ssp = if default_out {
+                target.join("ssp").join(format!("{package}.ssp"))
+            } else {
+                out.with_file_name(format!("{package}.ssp"))
+            };
+            write_ssp(&root, package, &out, body.identifier, &vehicle, &ssp)?;
+            println!("wrote {}", ssp.display());
+        }
     }
     Ok(out)
 }
 
-/// The quarter-car body FMU (FMI 2.0) for the same platforms as the damper.
+/// A body FMU (FMI 2.0: the quarter car, the full car) for the same platforms as the damper.
 fn build_vehicle(
+    body: &Body,
     platforms: &[&'static Platform],
     root: &Path,
     target: &Path,
@@ -493,12 +527,12 @@ fn build_vehicle(
     for p in platforms {
         let Some(folder) = p.fmi2 else {
             eprintln!(
-                "build-fmu: {} has no FMI 2.0 folder; no {VEHICLE_IDENTIFIER} binary for it",
-                p.name
+                "build-fmu: {} has no FMI 2.0 folder; no {} binary for it",
+                p.name, body.identifier
             );
             continue;
         };
-        let lib = build_crate(VEHICLE, p, root, target, None)?;
+        let lib = build_crate(body.krate, p, root, target, None)?;
         let bytes = fs::read(&lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
         // Guard against a build with the damper's `export` feature unified in: its fmi3*
         // symbols (and a second set of fmi2* symbols) would be in the binary.
@@ -510,7 +544,7 @@ fn build_vehicle(
         }
         let dir = bin_dir.join(p.fmi3);
         fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-        let kept = dir.join(format!("{VEHICLE_IDENTIFIER}{}", p.suffix));
+        let kept = dir.join(format!("{}{}", body.identifier, p.suffix));
         fs::write(&kept, &bytes).map_err(|e| format!("cannot write {}: {e}", kept.display()))?;
         match fmi2.iter_mut().find(|(f, _, _)| *f == folder) {
             Some((_, _, files)) if folder == "darwin64" => files.push(kept),
@@ -518,14 +552,13 @@ fn build_vehicle(
             None => fmi2.push((folder, p.suffix, vec![kept])),
         }
     }
-    let xml = model_description::render_vehicle_xml()
-        .map_err(|e| format!("rendering the vehicle's modelDescription.xml: {e}"))?;
+    let xml = (body.xml)()
+        .map_err(|e| format!("rendering {}'s modelDescription.xml: {e}", body.identifier))?;
     let mut entries: Vec<(String, Vec<u8>)> =
         vec![("modelDescription.xml".into(), xml.into_bytes())];
     for (folder, suffix, files) in &fmi2 {
         let bytes = if files.len() > 1 {
-            let universal =
-                bin_dir.join(format!("{folder}-universal-{VEHICLE_IDENTIFIER}{suffix}"));
+            let universal = bin_dir.join(format!("{folder}-universal-{}{suffix}", body.identifier));
             lipo(files, &universal)?;
             fs::read(&universal)
         } else {
@@ -533,36 +566,48 @@ fn build_vehicle(
         }
         .map_err(|e| format!("cannot read the {folder} binary: {e}"))?;
         entries.push((
-            format!("binaries/{folder}/{VEHICLE_IDENTIFIER}{suffix}"),
+            format!("binaries/{folder}/{}{suffix}", body.identifier),
             bytes,
         ));
     }
     entries.push((
         "documentation/index.html".into(),
-        model_description::render_vehicle_html().into_bytes(),
+        (body.html)().into_bytes(),
     ));
     write_fmu(out, &entries)
 }
 
-/// The SSP package: ssp/QuarterCar.ssd as SystemStructure.ssd, both FMUs and every parameter
-/// set (ssp/*.ssv, presets/*.ssv) under resources/.
-fn write_ssp(root: &Path, damper: &Path, vehicle: &Path, out: &Path) -> Result<(), String> {
+/// The SSP package `<package>.ssp`: ssp/<package>.ssd as SystemStructure.ssd, the damper and
+/// the body FMU, the package's parameter sets (ssp/<package in snake case>_*.ssv) and every
+/// preset (presets/*.ssv) under resources/.
+fn write_ssp(
+    root: &Path,
+    package: &str,
+    damper: &Path,
+    body: &str,
+    vehicle: &Path,
+    out: &Path,
+) -> Result<(), String> {
     let read = |p: &Path| fs::read(p).map_err(|e| format!("cannot read {}: {e}", p.display()));
     let mut entries: Vec<(String, Vec<u8>)> = vec![(
         "SystemStructure.ssd".into(),
-        read(&root.join("ssp").join("QuarterCar.ssd"))?,
+        read(&root.join("ssp").join(format!("{package}.ssd")))?,
     )];
     entries.push((format!("resources/{MODEL_IDENTIFIER}.fmu"), read(damper)?));
-    entries.push((
-        format!("resources/{VEHICLE_IDENTIFIER}.fmu"),
-        read(vehicle)?,
-    ));
+    entries.push((format!("resources/{body}.fmu"), read(vehicle)?));
+    // The package's own parameter sets (ssp/quarter_car_*.ssv, ssp/full_car_*.ssv) and every preset.
+    let own = format!("{}_", snake_case(package));
     for dir in ["ssp", "presets"] {
         let mut names: Vec<PathBuf> = fs::read_dir(root.join(dir))
             .map_err(|e| format!("cannot list {dir}/: {e}"))?
             .flatten()
             .map(|e| e.path())
             .filter(|p| p.extension().is_some_and(|x| x == "ssv"))
+            .filter(|p| {
+                dir == "presets"
+                    || p.file_name()
+                        .is_some_and(|n| n.to_string_lossy().starts_with(&own))
+            })
             .collect();
         names.sort();
         for p in names {
@@ -571,6 +616,18 @@ fn write_ssp(root: &Path, damper: &Path, vehicle: &Path, out: &Path) -> Result<(
         }
     }
     write_fmu(out, &entries)
+}
+
+/// "QuarterCar" -> "quarter_car".
+fn snake_case(name: &str) -> String {
+    let mut out = String::new();
+    for (i, c) in name.chars().enumerate() {
+        if c.is_ascii_uppercase() && i > 0 {
+            out.push('_');
+        }
+        out.push(c.to_ascii_lowercase());
+    }
+    out
 }
 
 fn main() {

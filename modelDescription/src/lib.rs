@@ -5,6 +5,7 @@
 //! [`render_xml`], [`render_html`]) and the quarter-car body (`quarter_car_body::variables`,
 //! [`render_vehicle_xml`], [`render_vehicle_html`]).
 
+use full_car_body::FullCar;
 use hydraulic_damper::fmi2::{self, CS_CAPABILITIES as CAPABILITIES, ME_CAPABILITIES};
 use hydraulic_damper::model::table::{
     format_real, Causality, ModelInfo, Range, Start, Type, Variable,
@@ -503,6 +504,11 @@ pub fn render_vehicle_xml() -> Result<String, quick_xml::SeError> {
     render_xml_for::<QuarterCar>()
 }
 
+/// The full-car body's modelDescription.xml text.
+pub fn render_fullcar_xml() -> Result<String, quick_xml::SeError> {
+    render_xml_for::<FullCar>()
+}
+
 /// The modelDescription.xml text of model `M`, from its table (`M::INFO`).
 pub fn render_xml_for<M: Model>() -> Result<String, quick_xml::SeError> {
     let info = M::INFO;
@@ -648,6 +654,21 @@ indicators); in Co-Simulation fmi2DoStep integrates them with classical RK4 on i
 most h_sub, split at the bump's edges.",
         "Outputs s_rel, v_rel depend on the states only (no direct feedthrough to the damper); a_s, \
 a_u and the tyre loads are direct feedthrough of the inputs f and x_i.",
+        VEHICLE_MD,
+    )
+}
+
+/// The full-car body's documentation/index.html (docs/vehicle-fmu.md, the variable table, the
+/// capabilities).
+pub fn render_fullcar_html() -> String {
+    render_html_for::<FullCar>(
+        "In Model Exchange the 14 continuous states are z, theta, phi, z_u_FL..RR and their rates \
+v_z, w_theta, w_phi, v_u_FL..RR (no event indicators; the wheels' lift-off is a kink of the tyre force \
+that is not located); in Co-Simulation fmi2DoStep integrates them with classical RK4 on internal steps \
+of at most h_sub, split at the built-in road event's edges of each axle.",
+        "Outputs s_rel_*, v_rel_* depend on the states only (no direct feedthrough to the dampers); \
+the accelerations are direct feedthrough of the damper forces f_*, the wheels' accelerations and the \
+tyre loads of the road inputs x_road_*.",
         VEHICLE_MD,
     )
 }
@@ -936,6 +957,36 @@ mod tests {
         assert!(html.contains("<h1>QuarterCarBody "));
         assert!(html.contains("<title>QuarterCarBody</title>"));
         assert!(!html.contains("relief valve"));
+    }
+
+    #[test]
+    fn fullcar_xml_has_its_variables_states_in_order_and_its_own_identifier() {
+        use full_car_body::variables as fv;
+        let xml = render_fullcar_xml().unwrap();
+        assert!(xml.contains("modelIdentifier=\"FullCarBody\""));
+        assert!(xml.contains(&format!("guid=\"{}\"", full_car_body::guid())));
+        for v in fv::VARIABLES {
+            let needle = format!("name=\"{}\" valueReference=\"{}\"", v.name, v.vr());
+            assert!(xml.contains(&needle), "missing {needle}");
+            if let Some(u) = v.unit {
+                assert!(fv::UNITS.iter().any(|d| d.name == u), "{} uses {u}", v.name);
+            }
+        }
+        let info = &fv::INFO;
+        let ms = model_structure(info);
+        let states: Vec<u32> = ms
+            .derivatives
+            .unknowns
+            .iter()
+            .map(|u| info.variables[u.index - 1].derivative_of.unwrap())
+            .collect();
+        let want: Vec<u32> = info.states.iter().map(|(vr, _)| *vr).collect();
+        assert_eq!(states, want);
+        assert_eq!(states.len(), 14);
+        assert!(xml.contains("numberOfEventIndicators=\"0\""));
+        let html = render_fullcar_html();
+        assert!(html.contains("<h1>FullCarBody "));
+        assert!(html.contains("s_rel_RR"));
     }
 
     #[test]
