@@ -722,19 +722,22 @@ impl Model for FullCar {
         }
         let c = p.corners();
         let kinks = p.kinks();
+        let near = 1e-6 * hs;
         // Sub-intervals split at the road's kinks inside (t0, t1).
         let mut cuts = [t1; 6];
         cuts[0] = t0;
         let mut n = 1;
         for k in kinks {
-            if k > t0 && k < t1 {
+            if k > t0 + near && k < t1 - near {
                 cuts[n] = k;
                 n += 1;
             }
         }
         cuts[n] = t1;
         cuts[..=n].sort_by(f64::total_cmp);
-        let is_kink = |t: f64| kinks.contains(&t);
+        // A kink on (or within rounding of) a communication point grades that end: the host's
+        // time may be a sum of steps that misses the kink's time by a few ulps.
+        let is_kink = |t: f64| kinks.iter().any(|k| (k - t).abs() <= near);
         let mut y = self.y;
         for w in cuts[..=n].windows(2) {
             let (a, b) = (w[0], w[1]);
@@ -1100,6 +1103,33 @@ mod tests {
         let e1 = energy(&q.y);
         assert!((e1 - e0).abs() < 1e-6 * e0, "{e0} -> {e1}");
         assert!((q.t - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_kink_a_few_ulps_off_a_communication_point_is_still_graded() {
+        // The bump's front edge at t = (s0 - h)/V; a host's time that sums steps misses it by
+        // ulps. The step from either time gives the same motion.
+        let p = Params {
+            road: 1,
+            ..Params::DEFAULT
+        };
+        let k = p.kinks()[0];
+        let run = |t0: f64| {
+            let mut q = FullCar {
+                params: p,
+                t: t0,
+                ..FullCar::default()
+            };
+            for _ in 0..20 {
+                q.step(1e-3).unwrap();
+            }
+            q.y
+        };
+        let (a, b) = (run(k), run(k + 4.0 * f64::EPSILON * k));
+        let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() < 1e-9 * scale, "{a:?} vs {b:?}");
+        }
     }
 
     #[test]
