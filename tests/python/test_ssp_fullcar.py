@@ -197,3 +197,19 @@ def test_ssp_tools_says_it_applies_the_bindings(ssp, capsys):
         assert f"damper_{c} <- resources/car_{'front' if c[0] == 'F' else 'rear'}.ssv" in out
     names = {p.name: p.value for p in ps.parameters}
     assert names["body.road"] == 1 and names["damper_RR.F_relief_rebound"] > 0
+
+
+@pytest.mark.parametrize("doc", ["README.md", "docs/ssp.md"])
+def test_the_libcosim_snippet_of_the_docs_runs_quietly(ssp, doc, tmp_path):
+    """The documented libcosim example (QuarterCar.ssp, 3 s at 0.1 ms) runs and prints nothing
+    (libcosim's default log level traced every FMI call: 270,147 lines)."""
+    import subprocess
+
+    text = (ROOT / doc).read_text()
+    (block,) = [b.split("```")[0] for b in text.split("```python")[1:] if "CosimExecution.from_ssp_file" in b]
+    assert "log_output_level(CosimLogLevel.ERROR)" in block
+    script = tmp_path / "snippet.py"
+    script.write_text(block + "\nassert len(x_s) == 30000 and max(x_s) > 0.01, max(x_s)\n")
+    out = subprocess.run([sys.executable, str(script)], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert len((out.stdout + out.stderr).splitlines()) == 0, (out.stdout + out.stderr)[:2000]
