@@ -81,6 +81,12 @@ def vehicle_so():
     return _release_library("quarter-car-body", "libquarter_car_body.so")
 
 
+@pytest.fixture(scope="module")
+def fullcar_so():
+    """The full-car body's library (FullCarBody), the third model over the same layer."""
+    return _release_library("full-car-body", "libfull_car_body.so")
+
+
 def call_targets(so, function, prefix=False):
     """The names of everything `function` (or the first symbol starting with it) calls: direct
     calls and calls through the GOT."""
@@ -132,6 +138,15 @@ def test_the_vehicle_fmus_hot_entry_points_are_panic_free_too(vehicle_so, functi
     assert any(HOT[function] in t for t in targets), targets
     others = sorted({t for t in targets if not ALLOWED.search(t)})
     assert not others, f"QuarterCarBody {function}'s hot path may panic or allocate: {others}"
+
+
+@pytest.mark.parametrize("function", sorted(HOT))
+def test_the_full_car_fmus_hot_entry_points_are_panic_free_too(fullcar_so, function):
+    """The layer's hot paths with the full car's own hot methods inlined."""
+    targets = call_targets(fullcar_so, function)
+    assert any(HOT[function] in t for t in targets), targets
+    others = sorted({t for t in targets if not ALLOWED.search(t)})
+    assert not others, f"FullCarBody {function}'s hot path may panic or allocate: {others}"
 
 
 def test_the_check_sees_a_panicking_call(linux64_so):

@@ -12,7 +12,7 @@ here with xml.etree; no value is copied into this file. Two checks:
   one such claim, so that a reworded message cannot pass by saying nothing;
 - the sources: every string literal of the FMUs' Rust sources that states `attribute = value` or
   `attribute is absent` for an attribute of the interface elements of the XML it describes
-  (fmi3/ → the FMI 3.0 XML, fmi2/ and model/ → both damper XMLs, vehicle-fmu/ → QuarterCarBody)
+  (fmi3/ → the FMI 3.0 XML, fmi2/ and model/ → both damper XMLs, vehicle-fmu/ → QuarterCarBody, fullcar-fmu/ → FullCarBody)
   is checked the same way, which also covers messages no call can provoke (QuarterCarBody's
   "maxOutputDerivativeOrder = 0": the layer's order check refuses first).
 
@@ -126,7 +126,8 @@ def check_text(text: str, xml: ET.Element, interface: str | None) -> tuple[int, 
 @pytest.fixture(scope="module")
 def fmus(hd_fmu_path):
     d = hd_fmu_path.parent
-    paths = {"fmi2": hd_fmu_path, "fmi3": d / "HydraulicDamper-fmi3.fmu", "qcb": d / "QuarterCarBody.fmu"}
+    paths = {"fmi2": hd_fmu_path, "fmi3": d / "HydraulicDamper-fmi3.fmu", "qcb": d / "QuarterCarBody.fmu",
+             "fcb": d / "FullCarBody.fmu"}
     for p in paths.values():
         assert p.is_file(), f"{p} missing (cargo run -q -p build-fmu --release)"
     return paths
@@ -279,6 +280,7 @@ SOURCE_XML = {
     "fmu-src/src/fmi2": ["fmi2"],
     "fmu-src/src/model": ["fmi2", "fmi3"],
     "vehicle-fmu/src": ["qcb"],
+    "fullcar-fmu/src": ["fcb"],
 }
 LITERAL = re.compile(r'"((?:[^"\\\n]|\\.)*)"')
 
