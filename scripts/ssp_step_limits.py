@@ -1,6 +1,7 @@
-"""The largest stable explicit communication step of the two-FMU quarter car, per damper.
+"""The largest stable explicit communication step of the two-FMU quarter car, per damper, and
+of the five-FMU full car (target/ssp/FullCar.ssp), per road.
 
-    .venv/bin/python scripts/ssp_step_limits.py [--out docs/ssp-step-limits.md]   (about 3 min)
+    .venv/bin/python scripts/ssp_step_limits.py [--out docs/ssp-step-limits.md]   (about 5 min on 2 busy cores)
 
 Runs target/ssp/QuarterCar.ssp (QuarterCarBody.fmu + HydraulicDamper.fmu, the paper's bump of
 eqs. 18-19, 3 s from rest) in libcosim's SSP loader (fixed-step, explicit: every FMU steps with
@@ -8,7 +9,12 @@ the inputs of the last communication point) for each damper, first on a grid of 
 bisection (in log h) between the largest good and the smallest bad step of the grid. A step is
 *stable* when the run stays bounded (finite, |x_s| below twice the small-step peak) and its four
 bump peaks (x_max, x_min, max|v_s|, x1_max) are within 2 % of the small-step (0.02 ms) run's.
-Writes the table into docs/ssp-step-limits.md (and prints it).
+The full car the same way: FullCar.ssp as built (car_front on FL, FR, car_rear on RL, RR) on its
+bump (50 mm, left track, 5 m/s) and on an ISO 8608 class C road (seed 1, independent tracks, 20 m/s,
+the rig's road heights fed to the body's inputs x_road_* before each step), 2 s from rest; stable
+= bounded (finite, |z| below twice the small-step peak) and the peaks max|.| of z, theta, phi and
+the four s_rel within 2 % of the small-step run's.
+Writes the tables into docs/ssp-step-limits.md (and prints them).
 """
 from __future__ import annotations
 
@@ -20,6 +26,7 @@ import tempfile
 import time
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "rig"))
 import ssp_tools as st  # noqa: E402
 
 DAMPERS = [
@@ -43,11 +50,79 @@ def judge(directory, h, ref):
     return err <= TOL, err
 
 
+FULLCAR_PEAKS = ("z", "theta", "phi") + tuple(f"s_rel_{c}" for c in st.CORNERS)
+FULLCAR_T = 2.0
+#: the quarter car's grid, extended: the full car with the car presets stays bounded beyond 5 ms
+FULLCAR_GRID = GRID + [7e-3, 1e-2, 1.5e-2, 2e-2]
+FULLCAR_ROADS = [
+    ("car presets (as built), the package's bump (50 mm, left track, 5 m/s)", "bump"),
+    ("car presets, ISO 8608 class C (seed 1, independent tracks, 20 m/s) as road inputs", "iso"),
+]
+
+
+def fullcar_road(kind):
+    """(package directory maker, road function or None) of a full-car case."""
+    if kind == "bump":
+        return None
+    from quartercar import vehicle_study as vs
+    from quartercar.vehicle import FullCar, WheelInputs
+
+    speed = 20.0
+    spec = {"kind": "iso", "class": "C", "seed": 1, "lr": "independent", "length": 100.0}
+    wheels = WheelInputs(FullCar(), vs.make_road(spec, speed), speed)
+    return lambda t: wheels.at_scalar(t)[0]
+
+
+def fullcar_judge(directory, h, ref, road):
+    t, b, _ = st.run_libcosim_fullcar(directory, h, FULLCAR_T, road=road)
+    n = int(round(FULLCAR_T / h))
+    if len(t) != n or not all(math.isfinite(x) for x in b["z"]) or max(abs(b["z"])) > 2 * ref["z"]:
+        return False, math.inf
+    err = max(abs(float(max(abs(b[k]))) / ref[k] - 1) for k in FULLCAR_PEAKS)
+    return err <= TOL, err
+
+
+def fullcar_rows(tmp):
+    rows = []
+    for label, kind in FULLCAR_ROADS:
+        road = fullcar_road(kind)
+        d = pathlib.Path(tmp) / f"full_{kind}"
+        st.fullcar_variant(d, rebind={} if kind == "bump" else {"body": "full_car_road_inputs.ssv"})
+        _, b, _ = st.run_libcosim_fullcar(d, SMALL, FULLCAR_T, road=road)
+        ref = {k: float(max(abs(b[k]))) for k in FULLCAR_PEAKS}
+        marks, good, bad, diverged = [], None, None, None
+        for h in FULLCAR_GRID:
+            ok, err = fullcar_judge(d, h, ref, road)
+            if not math.isfinite(err) and diverged is None:
+                diverged = h
+            marks.append(f"{h * 1e3:g} ms: " + (f"{err:.1e}" if math.isfinite(err) else "diverged"))
+            if ok and bad is None:
+                good = h
+            elif not ok and bad is None:
+                bad = h
+        if good is None:
+            rows.append((label, "< 0.1 ms", "-", "-", "; ".join(marks)))
+            continue
+        lo, hi = good, bad
+        if hi is not None:
+            for _ in range(BISECTIONS):
+                mid = math.sqrt(lo * hi)
+                ok, _ = fullcar_judge(d, mid, ref, road)
+                lo, hi = (mid, hi) if ok else (lo, mid)
+        _, err = fullcar_judge(d, lo, ref, road)
+        unbounded = f"{diverged * 1e3:g} ms" if diverged else f"none up to {FULLCAR_GRID[-1] * 1e3:g} ms"
+        rows.append((label, f"{lo * 1e3:.3g} ms", f"{err:.1e}" if hi is not None else "-", unbounded,
+                     "; ".join(marks)))
+        print(rows[-1], flush=True)
+    return rows
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", default=str(st.ROOT / "docs" / "ssp-step-limits.md"))
     args = ap.parse_args(argv)
     st.ensure_built()
+    st.ensure_built(st.FULLCAR_SSP)
     wall = time.perf_counter()
     rows, grids = [], []
     with tempfile.TemporaryDirectory() as tmp:
@@ -82,11 +157,16 @@ def main(argv=None):
                          unbounded, "; ".join(marks)))
             grids.append(label)
             print(rows[-1], flush=True)
+        full = fullcar_rows(tmp)
     table = ["| damper (parameter set) | largest stable step | peak error there | first unbounded step of the grid "
              "| error at each step of the grid (diverged: unbounded) |",
              "|---|---|---|---|---|"]
     table += [f"| {a} | {b} | {c} | {u} | {g} |" for a, b, c, u, g in rows]
-    text = f"""# Largest stable explicit communication step of the two-FMU quarter car
+    table_full = ["| case | largest stable step | peak error there | first unbounded step of the grid "
+                  "| error at each step of the grid (diverged: unbounded) |",
+                  "|---|---|---|---|---|"]
+    table_full += [f"| {a} | {b} | {c} | {u} | {g} |" for a, b, c, u, g in full]
+    text = f"""# Largest stable explicit communication step of the two-FMU quarter car and the full car
 
 Written by `.venv/bin/python scripts/ssp_step_limits.py` ({time.perf_counter() - wall:.0f} s on
 this machine); do not edit by hand.
@@ -104,6 +184,19 @@ default parameters (no binding).
 {chr(10).join(table)}
 
 The error column of the grid is the largest relative peak error against the small-step run.
+
+## The full car (FullCar.ssp: FullCarBody.fmu + four HydraulicDamper.fmu)
+
+The package as built (car_front on FL and FR, car_rear on RL and RR), {FULLCAR_T:g} s from rest, in
+libcosim at a fixed step: on its own bump (50 mm half-round bump on the left track, 5 m/s) and on
+an ISO 8608 class C road (seed 1, independent left/right tracks, 20 m/s; the body rebound to
+`full_car_road_inputs.ssv` and the rig's road heights per wheel set on its inputs `x_road_*`
+before each step). Stable: bounded (finite, |z| below twice the small-step peak) and the peaks
+max|.| of z, theta, phi and the four s_rel within {TOL:.0%} of the {SMALL * 1e3:g} ms run's; bisected as above, on
+the quarter car's grid extended to {FULLCAR_GRID[-1] * 1e3:g} ms.
+
+{chr(10).join(table_full)}
+
 Above these steps use Model Exchange (one integrator for the vehicle and the damper, see
 docs/fmu.md, "Which interface to use") or an implicit/iterative master.
 """

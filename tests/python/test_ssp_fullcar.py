@@ -213,3 +213,19 @@ def test_the_libcosim_snippet_of_the_docs_runs_quietly(ssp, doc, tmp_path):
     out = subprocess.run([sys.executable, str(script)], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
     assert len((out.stdout + out.stderr).splitlines()) == 0, (out.stdout + out.stderr)[:2000]
+
+
+def test_the_documented_step_limits_of_the_bump(ssp, tmp_path):
+    """docs/ssp-step-limits.md (scripts/ssp_step_limits.py): on its bump the package as built
+    keeps its peaks within 2 % of the 0.02 ms run up to 1.86 ms (not at 2 ms) and stays bounded
+    at 7 ms, not at 10 ms."""
+    import ssp_step_limits as sl
+
+    d = st.fullcar_variant(tmp_path / "bump")
+    _, b, _ = st.run_libcosim_fullcar(d, sl.SMALL, sl.FULLCAR_T)
+    ref = {k: float(max(abs(b[k]))) for k in sl.FULLCAR_PEAKS}
+    assert sl.fullcar_judge(d, 1.86e-3, ref, None)[0]
+    ok, err = sl.fullcar_judge(d, 2e-3, ref, None)
+    assert not ok and np.isfinite(err)
+    assert np.isfinite(sl.fullcar_judge(d, 7e-3, ref, None)[1])
+    assert not np.isfinite(sl.fullcar_judge(d, 1e-2, ref, None)[1])
