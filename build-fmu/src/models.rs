@@ -4,6 +4,7 @@
 
 use hydraulic_damper::Damper;
 use model_description::{fmi3::render_xml3_for, render_html_for, render_xml_for};
+use full_car_body::FullCar;
 use quarter_car_body::QuarterCar;
 
 /// docs/model.md, rendered into the damper's documentation/index.html.
@@ -40,6 +41,26 @@ a_u and the tyre loads are direct feedthrough of the inputs f and x_i.",
     )
 }
 
+/// The full-car body's modelDescription.xml text.
+pub fn render_fullcar_xml() -> Result<String, String> {
+    render_xml_for::<FullCar>().map_err(|e| e.to_string())
+}
+
+/// The full-car body's documentation/index.html (docs/vehicle-fmu.md, the variable table, the
+/// capabilities).
+pub fn render_fullcar_html() -> String {
+    render_html_for::<FullCar>(
+        "In Model Exchange the 14 continuous states are z, theta, phi, z_u_FL..RR and their rates \
+v_z, w_theta, w_phi, v_u_FL..RR (no event indicators; the wheels' lift-off is a kink of the tyre force \
+that is not located); in Co-Simulation fmi2DoStep integrates them with classical RK4 on internal steps \
+of at most h_sub, split at the built-in road event's edges of each axle.",
+        "Outputs s_rel_*, v_rel_* depend on the states only (no direct feedthrough to the dampers); \
+the accelerations are direct feedthrough of the damper forces f_*, the wheels' accelerations and the \
+tyre loads of the road inputs x_road_*.",
+        VEHICLE_MD,
+    )
+}
+
 /// The damper's documentation/index.html: the model documentation (docs/model.md: the paper, the equations,
 /// the decisions, the sign convention), the variable table and the capabilities.
 pub fn render_html() -> String {
@@ -65,6 +86,16 @@ mod tests {
         assert!(html.contains("D14"));
         assert!(html.contains("<table>"), "the markdown tables are rendered");
         assert!(!html.contains("shared/paper"));
+    }
+
+    #[test]
+    fn fullcar_html_has_its_own_identifier_and_every_corner() {
+        let html = render_fullcar_html();
+        assert!(html.contains("<h1>FullCarBody "));
+        for c in ["FL", "FR", "RL", "RR"] {
+            assert!(html.contains(&format!("s_rel_{c}")), "s_rel_{c}");
+        }
+        assert!(!html.contains("relief valve"));
     }
 
     #[test]
