@@ -2,9 +2,9 @@
 //! crate (which names no model): each model's modelDescription.xml (FMI 2.0, and FMI 3.0 for the
 //! damper) and its documentation/index.html with the texts that describe that model.
 
+use full_car_body::FullCar;
 use hydraulic_damper::Damper;
 use model_description::{fmi3::render_xml3_for, render_html_for, render_xml_for};
-use full_car_body::FullCar;
 use quarter_car_body::QuarterCar;
 
 /// docs/model.md, rendered into the damper's documentation/index.html.
