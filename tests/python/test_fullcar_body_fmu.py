@@ -8,12 +8,14 @@ docs/vehicle.md's parameter table, the equations from its text, in matrix form):
 with the tyre force k_t (z_r - z_u) limited to >= -F_static (lift-off) in the Model Exchange
 check. Checked: every output and state derivative at random states and inputs (Model Exchange,
 with and without a wheel off the ground); the Co-Simulation step against the exact discrete
-propagation of the linear system with held inputs (matrix exponential); static equilibrium;
+propagation of the linear system with held inputs (matrix exponential) and with input ramps
+(fmi2SetRealInputDerivatives) against solve_ivp; static equilibrium;
 a symmetric load; each corner's force and road input acting on its own corner only; the
 built-in bump on one side with the wheelbase delay; validation messages for bad parameters.
 
 Measured: Model Exchange outputs and derivatives agree to rounding (asserted at rtol 1e-12); Co-Simulation (1 ms steps, 2 s)
-3.2e-8 of the states' largest value (RK4 at h_sub = 0.02/omega_max); bound 1e-7.
+3.2e-8 of the states' largest value (RK4 at h_sub = 0.02/omega_max; bound 1e-7), ramps on all
+eight inputs over one 0.2 s step (input derivatives, order 1) 7.0e-9 (bound 2e-8).
 """
 import math
 import pathlib
@@ -192,6 +194,31 @@ def test_cs_zero_order_hold_matches_the_matrix_exponential(lib, md, vr):
     got = np.array(got)
     err = float(np.max(np.abs(got - ref)) / np.max(np.abs(ref)))
     assert err < 1e-7, err
+
+
+def test_cs_input_derivatives_follow_ramps_within_one_step(lib, md, vr):
+    """fmi2SetRealInputDerivatives (order 1) on all eight inputs: ramps over one 0.2 s step
+    against solve_ivp of the matrix system with the same ramps."""
+    from scipy.integrate import solve_ivp
+
+    car = Car()
+    A, B = car.system()
+    T = 0.2
+    slopes = np.array([1000.0, -400.0, 250.0, 700.0, 0.05, -0.02, 0.03, 0.01])
+    sol = solve_ivp(lambda t, y: A @ y + B @ (slopes * t), (0.0, T), np.zeros(14), method="DOP853",
+                    rtol=1e-11, atol=1e-14, max_step=1e-3)
+    assert sol.success
+    ref = sol.y[:, -1]
+    keys = names("f") + names("x_road")
+    with fc.Slave(lib, md.guid, name="ramp") as s:
+        s.initialize()
+        assert s.set_real_input_derivatives([vr[k] for k in keys], [1] * 8, list(slopes)) == fc.OK, s.log
+        assert s.do_step(0.0, T) == fc.OK, s.log
+        got = read(s, vr, STATES)
+        # at the end of the step the inputs are the extrapolated values
+        np.testing.assert_allclose(read(s, vr, keys), slopes * T, rtol=1e-14)
+    err = float(np.max(np.abs(got - ref)) / np.max(np.abs(ref)))
+    assert err < 2e-8, err
 
 
 def test_static_equilibrium_stays_at_rest_with_the_static_tyre_loads(lib, md, vr):
