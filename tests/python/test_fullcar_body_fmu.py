@@ -11,7 +11,7 @@ with and without a wheel off the ground); the Co-Simulation step against the exa
 propagation of the linear system with held inputs (matrix exponential) and with input ramps
 (fmi2SetRealInputDerivatives) against solve_ivp; static equilibrium;
 a symmetric load; each corner's force and road input acting on its own corner only; the
-built-in bump on one side with the wheelbase delay; validation messages for bad parameters.
+built-in bump and pothole on one side with the wheelbase delay; validation messages for bad parameters.
 
 Measured: Model Exchange outputs and derivatives agree to rounding (asserted at rtol 1e-12); Co-Simulation (1 ms steps, 2 s)
 3.2e-8 of the states' largest value (RK4 at h_sub = 0.02/omega_max; bound 1e-7), ramps on all
@@ -287,6 +287,23 @@ def test_the_built_in_bump_on_its_side_with_the_wheelbase_delay(lib, md, vr, sid
         m.ok(m.set_time(float(t)), "fmi2SetTime")
         u = V * t - d - s0
         want = np.where(np.abs(u) < h, np.sqrt(np.clip(h * h - u * u, 0, None)), 0.0) * on
+        np.testing.assert_allclose(read(m, vr, names("z_r")), want, rtol=1e-12, atol=1e-15)
+    m.free()
+
+
+@pytest.mark.parametrize("side", [0, 1, 2], ids=["both", "left", "right"])
+def test_the_built_in_pothole_on_its_side_with_the_wheelbase_delay(lib, md, vr, side):
+    """z_r per wheel: -depth (1 - cos(2 pi u/L))/2 for 0 < u < L, u = V t - d_j - s0."""
+    depth, length, s0, V = 0.04, 0.8, 2.0, 10.0
+    m = me_instance(lib, md, vr, reals={vr["pothole_depth"]: depth, vr["pothole_length"]: length,
+                                        vr["pothole_s0"]: s0, vr["speed"]: V},
+                    integers={vr["road"]: 2, vr["road_side"]: side})
+    on = {0: [1, 1, 1, 1], 1: [1, 0, 1, 0], 2: [0, 1, 0, 1]}[side]
+    d = np.array([0.0, 0.0, 2.7, 2.7])
+    for t in np.linspace(0.0, 0.6, 61):
+        m.ok(m.set_time(float(t)), "fmi2SetTime")
+        u = V * t - d - s0
+        want = np.where((u > 0) & (u < length), -depth * (1 - np.cos(2 * np.pi * u / length)) / 2, 0.0) * on
         np.testing.assert_allclose(read(m, vr, names("z_r")), want, rtol=1e-12, atol=1e-15)
     m.free()
 
