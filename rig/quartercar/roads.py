@@ -400,9 +400,14 @@ def read_road_csv(path: str):
     cannot be read and a value that is not a finite number (with its line)."""
     try:
         with open(path, newline="") as fh:
-            reader = csv.DictReader(fh)
-            cols = [c.strip() for c in (reader.fieldnames or [])]
-            rows = [{(k or "").strip(): v for k, v in r.items()} for r in reader]
+            lines = fh.readlines()
+        # comment lines (provenance, '#'-prefixed) before the header and a units row after it are skipped
+        head = next((i for i, line in enumerate(lines) if not line.startswith("#")), len(lines))
+        units = 1 if head + 1 < len(lines) and lines[head + 1].startswith("#") else 0
+        first = head + 2 + units  # file line number of the first data row
+        reader = csv.DictReader(lines[head:head + 1] + lines[head + 1 + units:])
+        cols = [c.strip() for c in (reader.fieldnames or [])]
+        rows = [{(k or "").strip(): v for k, v in r.items()} for r in reader]
     except OSError as e:
         raise RoadCsvError(f"road CSV {path}: cannot be read ({e.strerror or e})") from None
     except (UnicodeDecodeError, csv.Error) as e:
@@ -428,7 +433,7 @@ def read_road_csv(path: str):
 
     def col(name):
         out = []
-        for line, r in enumerate(rows, start=2):
+        for line, r in enumerate(rows, start=first):
             try:
                 v = float(r[name])
             except (TypeError, ValueError):
@@ -469,16 +474,13 @@ def _z_blocks(track: Track, s, terms: int = 1 << 22):
                           or [np.zeros(0)])
 
 
-def write_road_csv(path: str, road: Road, length: float, ds: float = 0.05):
-    """Sample a road every ds metres into a distance-based CSV (s, z_left, z_right)."""
+def write_road_csv(path: str, road: Road, length: float, ds: float = 0.05, meta=()):
+    """Sample a road every ds metres into a distance-based CSV (s, z_left, z_right) with the comment
+    lines ``meta`` and a units row (quartercar.provenance)."""
     if not (length > 0 and ds > 0 and math.isfinite(length) and math.isfinite(ds)):
         raise ValueError(f"need a length > 0 and a sampling distance ds > 0, got length {length}, ds {ds}")
     s = np.arange(0.0, length + 0.5 * ds, ds)
     zl = _z_blocks(road.left, s)
     zr = zl if road.right is road.left else _z_blocks(road.right, s)
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["s", "z_left", "z_right"])
-        for row in zip(s, zl, zr):
-            w.writerow([f"{v:.10g}" for v in row])
-    return path
+    from .provenance import write_columns
+    return write_columns(path, {"s": s, "z_left": zl, "z_right": zr}, list(meta))

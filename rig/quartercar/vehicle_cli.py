@@ -1,7 +1,6 @@
 """CLI subcommands of the vehicle studies: fullcar, road, kpi, vehicle-figures (docs/vehicle.md)."""
 from __future__ import annotations
 
-import csv
 import math
 import os
 import shutil
@@ -27,6 +26,8 @@ MAX_ROAD_LENGTH = 10000.0
 ROAD_LENGTH = number(0.0, MAX_ROAD_LENGTH, lo_open=True, unit="m")
 #: most output samples of a time series (--time / --dt-out) and of a written road (--length / --ds)
 MAX_SAMPLES = 1_000_000
+#: the spatial frequencies an ISO 8608 road is generated over [cycles/m] (docs/vehicle.md "Roads")
+ROAD_BAND = (0.011, 2.83)
 #: most harmonic terms the road command sums (samples x harmonics x tracks; about 10 s)
 MAX_ROAD_TERMS = 200_000_000
 
@@ -56,7 +57,8 @@ def _road_spec(args, speed, t_end, speeds_opt="--speed", time_opt="--time"):
     is read here); options of another road refused. ``speed``/``t_end``: the fastest run, None
     for the road command."""
     event_opts = {"event": "--event", "side": "--side"}
-    iso_opts = {"road_class": "--road-class", "seed": "--seed", "lr": "--lr", "road_length": "--road-length"}
+    iso_opts = {"road_class": "--road-class", "seed": "--seed", "seeds": "--seeds", "lr": "--lr",
+                "road_length": "--road-length"}
     if args.road_csv:
         if args.road is not None:
             raise CliError("--road and --road-csv exclude each other")
@@ -121,9 +123,20 @@ def _cases(args, st, fmu):
     for spec in args.case or ["mod:n=2,nu=1.0"]:
         if args.case:  # a given case against --preset front=...,rear=... (the default case gives way)
             axle_presets.check_case(spec, args, st, fmu, _raise)
-        name, kw = parse_case(spec, st, fmu)
-        out.append((spec, VehicleCase(name, tuple(sorted(kw.items())), st.corner_tuple(),
-                                      tuple(sorted(st.vehicle.items())))))
+        _, kw = parse_case(spec, st, fmu)
+        case = VehicleCase("", tuple(sorted(kw.items())), st.corner_tuple(), tuple(sorted(st.vehicle.items())),
+                           preset=getattr(args, "preset", None) or "").named()  # name, label: what it is
+        for other_spec, other in out:
+            if other.name != case.name:
+                continue
+            if other.corner_params() == case.corner_params():
+                raise CliError(f"--case {spec}: the same dampers as --case {other_spec} ({case.label}); "
+                               "give each case once")
+            # the same kind, limit and form, other parameters (e.g. a1): the spec tells them apart
+            tail = spec.partition(":")[2].replace(",", "_").replace("=", "")
+            case = VehicleCase(f"{case.name}_{tail}", case.damper, case.corners, case.vehicle,
+                               f"{case.label} ({spec})", case.preset)
+        out.append((spec, case))
     return out
 
 
@@ -177,21 +190,79 @@ def _samples(t_end, dt, opts=("--time", "--dt-out")):
     return n
 
 
-def _write_rows(path, rows):
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    keys = []
-    for r in rows:
-        keys += [k for k in r if k not in keys and not k.startswith("_")]
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=keys, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in r.items() if not k.startswith("_")})
+def _write_rows(path, rows, meta):
+    from .provenance import write_rows
+    write_rows(path, rows, meta)
+
+
+#: most road seeds of one study (--seeds)
+MAX_SEEDS = 1000
+#: the default road seeds of the KPI studies: the mean over 4 seeds of 20 s runs spreads by <= 1.6 %
+#: (docs/vehicle.md "How much road")
+DEFAULT_SEEDS = "1-4"
+DEFAULT_STUDY_TIME = 20.0
+
+
+def _seeds(text, opt="--seeds"):
+    """'1-4' or '1,3,5' (or both: '1-3,7') -> [1, 2, 3, 4]; integers >= 0, each once."""
+    out = []
+    for part in str(text).split(","):
+        part = part.strip()
+        lo, dash, hi = part.partition("-")
+        try:
+            a = int(lo)
+            b = int(hi) if dash else a
+        except ValueError:
+            raise CliError(f"{opt} {text}: {part!r} is not a seed (an integer >= 0) or a range A-B of seeds") from None
+        if a < 0 or b < a:
+            raise CliError(f"{opt} {text}: {part!r}: seeds are integers >= 0 and a range A-B needs A <= B")
+        out += range(a, b + 1)
+        if len(out) > MAX_SEEDS:
+            raise CliError(f"{opt} {text}: more than {MAX_SEEDS} seeds")
+    if len(set(out)) != len(out):
+        raise CliError(f"{opt} {text}: a seed is given twice")
+    return out
+
+
+def _study_seeds(args, road):
+    """The road seeds of a KPI study: --seeds, or the one --seed, or DEFAULT_SEEDS (ISO roads only)."""
+    if road.get("kind", "iso") != "iso":
+        return [None]
+    if args.seeds is not None and args.seed is not None:
+        raise CliError("--seed and --seeds exclude each other (--seeds 3 is the one seed 3)")
+    if args.seeds is not None:
+        return _seeds(args.seeds)
+    return [args.seed] if args.seed is not None else _seeds(DEFAULT_SEEDS)
+
+
+def _meta(args, st, road, seeds=None, speeds=None, t_end=None, extra=()):
+    """Provenance lines of a vehicle command's result file (quartercar.provenance)."""
+    from .provenance import fmu_line, settings_lines
+    from .vehicle_study import road_label
+    items = [("fmu", fmu_line(args.fmu))] + settings_lines(args, st) if st is not None else []
+    if road.get("kind", "iso") == "iso":
+        seed_text = " ".join(str(x) for x in seeds) if seeds else str(road.get("seed", 0))
+        items.append(("road", f"ISO 8608 class {road.get('class', 'C')}, seed(s) {seed_text}, left/right "
+                               f"{road.get('lr', 'independent')}, period {road.get('length', 0):g} m"))
+    elif road.get("kind") == "csv":
+        items.append(("road", f"CSV {road['path']}"))
+    else:
+        items.append(("road", road_label(road) + "".join(f", {k} {v}" for k, v in road.items() if k != "kind")))
+    if speeds is not None:
+        items.append(("speed", " ".join(f"{v:g}" for v in speeds) + " m/s"))
+    if t_end is not None:
+        items.append(("duration", f"{t_end:g} s per run"))
+    return items + list(extra)
+
+
+_WINDOW = ("window", "the statistics of each row are over [t_start, t_end] of its run (columns t_start, t_end)")
+_SEED_STATS = ("statistics", "each KPI column is the mean over the row's n_seeds road seeds (column seeds), "
+                             "<KPI>_std its sample standard deviation (ddof = 1; nan for one seed)")
 
 
 def cmd_fullcar(args):
     from . import kpi
-    from .figures import write_columns_csv
+    from .provenance import header
     from .vehicle_study import run_case
     st = _vehicle_settings(args)
     output_file(args.out, "--out")
@@ -215,10 +286,13 @@ def cmd_fullcar(args):
             if key != "t":
                 cols[f"{c.name}:{key}"] = v
         print(f"{c.name}: " + kpi.summary_line(k) + f"  ({r.n_steps} steps, {r.wall_s:.1f} s)")
-    write_columns_csv(_mk(args.out), cols)
+    from .provenance import write_columns
+    meta = _meta(args, st, road, speeds=[args.speed], t_end=args.time)
+    write_columns(_mk(args.out), cols, header("fullcar", meta + [("cases", "; ".join(
+        f"{c.name} = {c.title}" for c in cases))]))
     print(f"wrote {args.out}")
     if args.kpi_out:
-        _write_rows(args.kpi_out, rows)
+        _write_rows(args.kpi_out, rows, header("fullcar --kpi-out", meta + [_WINDOW]))
         print(f"wrote {args.kpi_out}")
     return 0
 
@@ -243,7 +317,9 @@ def cmd_road(args):
                            "--ds or a shorter --length/--road-length")
     from .vehicle_study import make_road
     road = make_road(spec)
-    roads.write_road_csv(_mk(args.out), road, args.length, args.ds)
+    from .provenance import header
+    roads.write_road_csv(_mk(args.out), road, args.length, args.ds, header("road", _meta(
+        args, None, spec, extra=[("sampling", f"{args.length:g} m every {args.ds:g} m")])))
     print(f"wrote {args.out} ({road.label}, {args.length:g} m every {args.ds:g} m)")
     if args.psd_png and spec["kind"] == "iso":
         import matplotlib
@@ -256,9 +332,18 @@ def cmd_road(args):
         for tr, lab in ((road.left, "left"), (road.right, "right")):
             z = np.array([tr.zs(x)[0] for x in s])
             n, P = signal.welch(z, fs=1 / args.ds, nperseg=min(len(z), int(100 / args.ds)))
-            ax.loglog(n[1:], P[1:], label=f"{lab} track (Welch)")
-        n = np.geomspace(0.011, 2.83, 50)
-        ax.loglog(n, roads.iso8608_psd(n, spec["class"]), "k--", label=f"ISO 8608 class {spec['class']}")
+            m = (n > 0) & (n <= ROAD_BAND[1] * 1.05)  # beyond the band: numerical noise only
+            ax.loglog(n[m], P[m], label=f"{lab} track (Welch)")
+        n_lo, n_hi = ROAD_BAND
+        n = np.geomspace(n_lo, n_hi, 50)
+        iso = roads.iso8608_psd(n, spec["class"])
+        ax.loglog(n, iso, "k--", label=f"ISO 8608 class {spec['class']}")
+        for x in (n_lo, n_hi):
+            ax.axvline(x, color="0.5", lw=0.6, ls=":")
+        ax.text(n_hi, iso.max(), " end of the\n generated band", fontsize=7, color="0.4", va="top")
+        # the y-range of the class over its band, with a decade's margin above and two below: what lies
+        # beyond the band is the harmonic sum's numerical noise, not road
+        ax.set_ylim(iso.min() / 100, iso.max() * 10)
         ax.set_xlabel("spatial frequency n [cycles/m]")
         ax.set_ylabel("Gd(n) [m³]")
         ax.grid(True, which="both", alpha=0.3)
@@ -275,35 +360,53 @@ def _speeds(text, opt="--speeds"):
 
 
 def cmd_kpi(args):
-    from .vehicle_study import sweep
+    from .provenance import header
+    from .vehicle_study import seed_sweep
     st = _vehicle_settings(args)
     output_file(args.out, "--out")
     speeds = _speeds(args.speeds)
     specs = _cases(args, st, args.fmu)
     opts = {"rtol": args.rtol, "atol_rel": args.rtol, "kinks": args.rtol <= 1e-6, "h_max": 4e-3 if args.rtol > 1e-6 else 2e-3}
     road = _road_spec(args, max(speeds), args.time, "--speeds")  # one road for every speed
+    seeds = _study_seeds(args, road)
     _check_runs(args, st, specs, args.time, "--time")
     cases = [c for _, c in specs]
     pts = [(c, road, v, args.time, opts, False) for c in cases for v in speeds]
-    rows = sweep(pts, args.fmu, n_workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress,
-                 desc="KPI sweep")
-    _write_rows(args.out, rows)
+    rows = seed_sweep(pts, seeds, args.fmu, n_workers=args.workers, scheduler=args.scheduler,
+                      progress=not args.no_progress, desc="KPI sweep")
+    _write_rows(args.out, rows, header("kpi", _meta(args, st, road, seeds, speeds, args.time, [_WINDOW, _SEED_STATS])))
     from . import kpi
     for r in rows:
-        print(f"{r['case']} {r['speed']:g} m/s: " + kpi.summary_line(r))
+        print(f"{r['case']} {r['speed']:g} m/s ({r['n_seeds']} seed(s)): " + kpi.summary_line(r))
     print(f"wrote {args.out}")
     return 0
 
 
+#: what vehicle-figures varies itself (refused in --set)
+_FIGURE_VARIES = ("relief", "reliefSplit", "reliefSetting", "F_relief_rebound", "F_relief_compression")
+
+
 def cmd_vehicle_figures(args):
     from . import vehicle_figures as VF
-    from .vehicle_study import VehicleCase, run_case, speed_cases, sweep, tradeoff_cases
+    from .provenance import header, write_columns
+    from .vehicle_study import CAR_PRESET, PSD_SEGMENT, car_cases, car_tradeoff_cases, run_case, seed_sweep
+    if args.preset is None:
+        args.preset = CAR_PRESET  # the car-sized dampers (presets/README.md)
     st = _vehicle_settings(args)
-    for key in ("relief", "n", "nu", "reliefSplit"):
-        if key in st.damper:
-            raise CliError(f"--set {key}=...: vehicle-figures varies {key} itself over its damper settings")
-    base = tuple(sorted(st.damper.items()))
+    for key in _FIGURE_VARIES:
+        for o in [st.origin.get(key, "")] + [st.origin.get((g, key), "") for g in st.corners]:
+            if o.startswith("--set"):
+                raise CliError(f"{o}: vehicle-figures varies {key} itself over its damper settings")
     veh = tuple(sorted(st.vehicle.items()))
+    from .vehicle import FullCar as _Car
+    corners = st.corner_tuple() if st.corners else tuple(
+        (g, tuple(sorted(st.damper.items()))) for g in (("F", "R") if st.vehicle.get("half") else ("front", "rear")))
+    for g, kv in corners:
+        setting = dict(kv).get("reliefSetting", 1)
+        if setting != 3:
+            raise CliError(f"--preset {args.preset}: vehicle-figures compares dampers whose relief valves are set by "
+                           f"their opening force (reliefSetting = 3, the car presets car_front, car_rear); the {g} "
+                           f"corners have reliefSetting = {setting}")
     output_dir(args.out, "--out")
     output_dir(args.copy_to, "--copy-to")
     t0 = time.perf_counter()
@@ -311,33 +414,41 @@ def cmd_vehicle_figures(args):
     speeds = _speeds(args.speeds)
     if args.psd_speed not in speeds:
         raise CliError(f"--psd-speed {args.psd_speed:g} must be one of --speeds {args.speeds}")
+    seeds = _seeds(args.seeds)
     tmax = max(speeds + [args.tradeoff_speed])
     length = max(300.0, tmax * args.time + 50)
     if length > MAX_ROAD_LENGTH:
         raise CliError(f"--speeds/--tradeoff-speed {tmax:g} m/s with --time {args.time:g} s: the ISO 8608 road would "
                        f"be {length:g} m long (speed x time + 50 m), at most {MAX_ROAD_LENGTH:g} m allowed")
-    road = {"kind": "iso", "class": _road_class(args.road_class), "seed": args.seed, "lr": _lr(args.lr),
+    road = {"kind": "iso", "class": _road_class(args.road_class), "seed": seeds[0], "lr": _lr(args.lr),
             "length": length}
-    sc = [VehicleCase(c.name, c.damper, st.corner_tuple(), veh, c.label) for c in speed_cases(base, veh)]
-    tc = [VehicleCase(c.name, c.damper, st.corner_tuple(), veh, c.label) for c in tradeoff_cases(base, veh)]
+    sc = car_cases(corners, veh, args.preset)
+    tc = car_tradeoff_cases(corners, veh, args.preset)
     _check_runs(args, st, [(None, c) for c in sc + tc], max(args.time, 1.5), "--time")
     os.makedirs(args.out, exist_ok=True)
     if args.quick:  # a small subset (tests)
-        sc, tc, speeds = sc[::2], tc[::6], speeds[:2]
+        sc, tc, speeds = sc[:2], tc[::5], speeds[:2]
     pts = [(c, road, v, args.time, opts, v == args.psd_speed) for c in sc for v in speeds]
     pts += [(c, road, args.tradeoff_speed, args.time, opts, False) for c in tc]
-    rows = sweep(pts, args.fmu, n_workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress,
-                 desc="vehicle KPI sweep")
+    rows = seed_sweep(pts, seeds, args.fmu, n_workers=args.workers, scheduler=args.scheduler,
+                      progress=not args.no_progress, desc="vehicle KPI sweep")
     srows, trows = rows[:len(sc) * len(speeds)], rows[len(sc) * len(speeds):]
-    _write_rows(os.path.join(args.out, "vehicle_kpi_speed.csv"), srows)
-    _write_rows(os.path.join(args.out, "vehicle_tradeoff.csv"), trows)
-    rtxt = f"ISO 8608 class {args.road_class.upper()}, seed {args.seed}, left/right {args.lr}"
-    car = FullCar(**dict(veh))
+    meta = _meta(args, st, road, seeds, None, args.time)
+    _write_rows(os.path.join(args.out, "vehicle_kpi_speed.csv"), srows,
+                header("vehicle-figures (KPIs against speed)", meta + [
+                    ("speed", " ".join(f"{v:g}" for v in speeds) + " m/s"), _WINDOW, _SEED_STATS]))
+    _write_rows(os.path.join(args.out, "vehicle_tradeoff.csv"), trows,
+                header("vehicle-figures (comfort / road-holding trade-off)", meta + [
+                    ("speed", f"{args.tradeoff_speed:g} m/s"), _WINDOW, _SEED_STATS]))
+    rtxt = (f"ISO 8608 class {args.road_class.upper()}, mean of seeds {args.seeds}, left/right {args.lr}, "
+            f"{args.time:g} s runs")
+    car = _Car(**dict(veh))
     paths = []
     prow = [r for r in srows if "_psd" in r]
     if prow:
-        paths.append(VF.psd_figure(prow, args.out, f"{car.name}: seat vertical acceleration PSD, {rtxt}, "
-                                                    f"{args.psd_speed * 3.6:.0f} km/h"))
+        paths.append(VF.psd_figure(prow, args.out, f"{car.name}: seat vertical acceleration PSD, {rtxt},\n"
+                                                    f"{args.psd_speed * 3.6:.0f} km/h (Welch, {PSD_SEGMENT:g} s "
+                                                    f"segments: {prow[0]['psd_df']:.2g} Hz bins)"))
     paths.append(VF.speed_figure(srows, args.out, f"{car.name}: KPIs against speed, {rtxt}"))
     paths.append(VF.tradeoff_figure(trows, args.out, f"{car.name}: comfort / road holding, {rtxt}, "
                                                      f"{args.tradeoff_speed * 3.6:.0f} km/h"))
@@ -347,13 +458,13 @@ def cmd_vehicle_figures(args):
         res.append((c.title, run_case(c, ev, args.event_speed, 1.5, args.fmu, {"rtol": 1e-6, "atol_rel": 1e-6})))
     paths.append(VF.event_figure(res, args.out, f"{car.name} over a 40 mm pothole (left track) at "
                                                 f"{args.event_speed * 3.6:.0f} km/h"))
-    from .figures import write_columns_csv
     cols = {"t": res[0][1].t}
     for c, (_, r) in zip(sc, res):
         for k, v in r.columns().items():
             if k != "t":
                 cols[f"{c.name}:{k}"] = v
-    write_columns_csv(os.path.join(args.out, "vehicle_pothole.csv"), cols)
+    write_columns(os.path.join(args.out, "vehicle_pothole.csv"), cols, header("vehicle-figures (pothole)", _meta(
+        args, st, ev, speeds=[args.event_speed], t_end=1.5) + [("cases", "; ".join(f"{c.name} = {c.title}" for c in sc))]))
     if args.copy_to:
         os.makedirs(args.copy_to, exist_ok=True)
         for p in paths:
@@ -420,7 +531,11 @@ def add_subcommands(sub, damper_args, dask_args):
     pk.add_argument("--half", action="store_true")
     pk.add_argument("--speeds", default="10,20,30",
                     help="comma-separated speeds [m/s], each in (0, 100] (default 10,20,30)")
-    pk.add_argument("--time", type=RUN_TIME, default=5.0, help="simulated time per run [s], in (0, 3600] (default 5)")
+    pk.add_argument("--time", type=RUN_TIME, default=DEFAULT_STUDY_TIME,
+                    help=f"simulated time per run [s], in (0, 3600] (default {DEFAULT_STUDY_TIME:g})")
+    pk.add_argument("--seeds", default=None,
+                    help=f"ISO 8608 road seeds, each KPI the mean over them (and its std): A-B or A,B,... (integers "
+                         f">= 0; default {DEFAULT_SEEDS}, or the one --seed)")
     pk.add_argument("--rtol", type=RTOL, default=1e-5, help="integrator tolerance, in [1e-10, 0.1] (default 1e-5)")
     pk.add_argument("--out", default="results/kpi.csv")
     _road_args(pk)
@@ -434,13 +549,15 @@ def add_subcommands(sub, damper_args, dask_args):
     pv.add_argument("--copy-to", default=None, help="also copy the PNGs here (e.g. docs/figures)")
     pv.add_argument("--half", action="store_true")
     pv.add_argument("--road-class", default="C", help="ISO 8608 class A-H (default C)")
-    pv.add_argument("--seed", type=SEED, default=1, help="random-road seed, an integer >= 0 (default 1)")
+    pv.add_argument("--seeds", default=DEFAULT_SEEDS,
+                    help=f"random-road seeds, averaged: A-B or A,B,... (integers >= 0; default {DEFAULT_SEEDS})")
     pv.add_argument("--lr", default="independent")
     pv.add_argument("--speeds", default="10,15,20,30", help="speeds of the KPI-vs-speed figure [m/s], each in (0, 100]")
     pv.add_argument("--psd-speed", type=SPEED, default=20.0, help="speed of the PSD figure [m/s] (one of --speeds)")
     pv.add_argument("--tradeoff-speed", type=SPEED, default=20.0, help="speed of the trade-off chart [m/s], in (0, 100]")
     pv.add_argument("--event-speed", type=SPEED, default=10.0, help="speed over the pothole [m/s], in (0, 100]")
-    pv.add_argument("--time", type=RUN_TIME, default=5.0, help="simulated time per random-road run [s], in (0, 3600]")
+    pv.add_argument("--time", type=RUN_TIME, default=DEFAULT_STUDY_TIME,
+                    help=f"simulated time per random-road run [s], in (0, 3600] (default {DEFAULT_STUDY_TIME:g})")
     pv.add_argument("--rtol", type=RTOL, default=1e-5, help="integrator tolerance, in [1e-10, 0.1] (default 1e-5)")
     pv.add_argument("--quick", action="store_true", help="a small subset of cases and speeds (tests)")
     damper_args(pv, veh_help)

@@ -43,7 +43,7 @@ def psd_figure(rows, out_dir, title=""):
     ax.set_xlim(0.3, 80)
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("PSD of seat vertical acceleration [(m/s²)²/Hz]")
-    ax.set_title(title or "Full car: seat vertical acceleration PSD", fontsize=10)
+    ax.set_title(title or "Full car: seat vertical acceleration PSD", fontsize=8)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="lower left")
     log_ticks(ax, "x")
@@ -60,13 +60,14 @@ def speed_figure(rows, out_dir, title=""):
     for ax, (key, lab) in zip(axs.ravel(), panels):
         for i, (c, rr) in enumerate(by.items()):
             rr = sorted(rr, key=lambda r: r["speed"])
-            ax.plot([r["speed"] * 3.6 for r in rr], [r[key] for r in rr], marker="o", ms=3,
-                    linestyle=STYLES[i % 5], color=COLORS[i % 5], label=rr[0]["label"])
+            ax.errorbar([r["speed"] * 3.6 for r in rr], [r[key] for r in rr], yerr=[_std(r, key) for r in rr],
+                        marker="o", ms=3, capsize=2, elinewidth=0.6, linestyle=STYLES[i % 5], color=COLORS[i % 5],
+                        label=rr[0]["label"])
         ax.set_xlabel("speed [km/h]")
         ax.set_ylabel(lab, fontsize=8)
         ax.grid(True, alpha=0.3)
     axs[0, 0].legend(fontsize=7)
-    fig.suptitle(title or "Full car: KPIs against speed", fontsize=10)
+    fig.suptitle((title or "Full car: KPIs against speed") + " (bars: ±1 std over the seeds)", fontsize=9)
     return _save(fig, out_dir, "speed")
 
 
@@ -93,26 +94,40 @@ def _place_labels(ax, labels, fontsize=6):
             placed.append(t.get_window_extent(renderer))
 
 
+def _std(r, key):
+    v = r.get(f"{key}_std", float("nan"))
+    return v if isinstance(v, float) and np.isfinite(v) else 0.0
+
+
 def tradeoff_figure(rows, out_dir, title=""):
+    """One point per damper setting (mean over the road seeds, bars: their standard deviation);
+    relief valves off, on in the split form (D7), on in the paper's eq. (11) form; each valve point
+    labelled with its front corner's opening forces (rebound/compression)."""
     fig, ax = plt.subplots(figsize=(7.5, 5.2))
-    marks = {(False, False): ("s", "k", "conventional"), (True, False): ("o", "tab:red", "modified (paper eq. 11)"),
-             (True, True): ("^", "tab:blue", "modified, split relief (D7)")}
+    marks = {(False, False): ("s", "k", "relief valves off (conventional)"),
+             (True, True): ("o", "tab:blue", "relief valves on, split relief (D7)"),
+             (True, False): ("^", "tab:red", "relief valves on, paper eq. (11) form")}
     seen = set()
     labels = []
     for r in rows:
-        key = (bool(r["relief"]), bool(r["relief"]) and bool(r["reliefSplit"]))
+        relief = r["relief"] in (True, "True")
+        key = (relief, relief and r["reliefSplit"] in (True, "True"))
         m, c, lab = marks[key]
-        ax.plot(r["tyre_load_rms_rel_max"], r["a_wz"], m, color=c, mfc="none" if key[1] else c, ms=6,
-                label=None if key in seen else lab)
+        x, y = r["tyre_load_rms_rel_max"], r["a_wz"]
+        ax.errorbar(x, y, xerr=_std(r, "tyre_load_rms_rel_max"), yerr=_std(r, "a_wz"), fmt=m, color=c,
+                    mfc="none" if key == (True, False) else c, ms=6, elinewidth=0.6, capsize=2,
+                    label=None if key in seen else lab)
         seen.add(key)
-        labels.append((r["tyre_load_rms_rel_max"], r["a_wz"], f"n={int(r['n'])}" + (f" ν={r['nu']:g}" if r["relief"] else ""), c))
+        txt = r["relief_limit"].replace("valves open at ", "") if relief else "off"
+        labels.append((x, y, txt, c))
     _place_labels(ax, labels)
     ax.set_xlabel("road holding: dynamic tyre load RMS / static load (worst corner) [-]")
     ax.set_ylabel("comfort: a_wz, ISO 2631-1 W_k-weighted RMS seat acceleration [m/s²]")
-    ax.set_title(title or "Comfort / road-holding trade-off over damper settings", fontsize=10)
+    ax.set_title(title or "Comfort / road-holding trade-off over damper settings", fontsize=9)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.text(0.01, 0.01, "lower left is better", transform=ax.transAxes, fontsize=7, alpha=0.7)
+    ax.legend(fontsize=8, title="points: front valves open at rebound/compression force", title_fontsize=7)
+    ax.text(0.01, 0.01, "lower left is better; bars: ±1 standard deviation over the road seeds",
+            transform=ax.transAxes, fontsize=7, alpha=0.7)
     return _save(fig, out_dir, "tradeoff")
 
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import os
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -43,6 +43,7 @@ class VehicleCase:
     corners: tuple = ()  # ((group, ((key, value), ...)), ...) per corner/axle overrides
     vehicle: tuple = ()  # ((FullCar field, value), ...)
     label: str = ""
+    preset: str = ""  # the --preset the corners' parameters came from ("car_front", "front=car_front,rear=car_rear")
 
     def make_car(self) -> FullCar:
         return FullCar(**dict(self.vehicle))
@@ -62,9 +63,87 @@ class VehicleCase:
 
     @property
     def title(self):
-        if self.label:
-            return self.label
-        return self.corner_params()[0].label
+        return self.label or describe(self)[1]
+
+    def named(self) -> "VehicleCase":
+        """This case with the name and label of :func:`describe` (what its corners' dampers are)."""
+        tag, text = describe(self)
+        return replace(self, name=tag, label=text)
+
+
+# --------------------------------------------------------------------------- names that say what a case is
+def damper_form(p) -> list:
+    """[(tag, text), ...] of one corner's damper: its kind and orifices, and with relief valves how
+    their limit is set (reliefSetting 1: eq. (15) with nu; 2: opening pressures; 3: opening forces)
+    and the relief form (reliefSplit false: eq. (11) as printed; true: the split form of D7). Only
+    parameters the damper uses appear (no nu without relief or with a direct valve setting)."""
+    n = int(p.get("n"))
+    if not p.get("relief"):
+        return [("conv", "conventional"), (f"n{n}", f"n={n}")]
+    setting = int(p.get("reliefSetting", 1))
+    if setting == 2:
+        r, c = p.get("p_relief_rebound") / 1e3, p.get("p_relief_compression") / 1e3
+        limit = (f"p{r:g}k-{c:g}k", f"valves open at {r:g}/{c:g} kPa")
+    elif setting == 3:
+        r, c = p.get("F_relief_rebound"), p.get("F_relief_compression")
+        limit = (f"F{r:g}-{c:g}", f"valves open at {r:g}/{c:g} N")
+    else:
+        limit = (f"nu{p.get('nu'):g}", f"ν={p.get('nu'):g}")
+    form = ("split", "split relief (D7)") if p.get("reliefSplit", True) else ("eq11", "paper eq. (11)")
+    return [("mod", "modified"), (f"n{n}", f"n={n}"), limit, form]
+
+
+def _by_corner(values, names):
+    """One value if every corner has it; else per axle ('F', 'R') if each axle is uniform; else per corner."""
+    if all(v == values[0] for v in values):
+        return [(None, values[0])]
+    if len(names) == 4 and values[0] == values[1] and values[2] == values[3]:
+        return [("F", values[0]), ("R", values[2])]
+    return list(zip(names, values))
+
+
+def preset_names(preset: str) -> str:
+    """'car_front/car_rear' of 'front=car_front,rear=car_rear' (the presets in group order)."""
+    return "/".join(part.split("=", 1)[-1].strip() for part in preset.split(",")) if preset else ""
+
+
+def preset_tag(preset: str) -> tuple:
+    """(tag, text) of a --preset value: 'car_front' or 'front=car_front,rear=car_rear'."""
+    if not preset:
+        return "", ""
+    if "=" not in preset:
+        return preset, f"preset {preset}"
+    parts = [tuple(x.strip() for x in part.split("=", 1)) for part in preset.split(",")]
+    return ("+".join(f"{n}@{g}" for g, n in parts),
+            "presets " + ", ".join(f"{g} {n}" for g, n in parts))
+
+
+def describe(case: "VehicleCase", car: FullCar | None = None) -> tuple:
+    """(name, label) of a case from what its corners' dampers are (:func:`damper_form`) and its
+    preset: one entry per component, split by axle or corner where the corners differ. Two cases
+    get the same name only if every corner's kind, orifices, relief limit and form are the same."""
+    car = car or case.make_car()
+    names = car.corner_names
+    forms = [damper_form(p) for p in case.corner_params(car)]
+    width = max(len(f) for f in forms)
+    tags, texts = [], []
+    for i in range(width):
+        comp = [f[i] if i < len(f) else ("", "") for f in forms]
+        groups = _by_corner(comp, names)
+        if len(groups) == 1:
+            tags.append(groups[0][1][0])
+            texts.append(groups[0][1][1])
+        else:
+            tags.append("+".join(f"{v[0]}@{g}" for g, v in groups if v[0]))
+            parts = [(g, v[1]) for g, v in groups if v[1]]
+            head = os.path.commonprefix([t for _, t in parts])
+            head = head[:head.rfind(" ") + 1] if " " in head else ""  # whole words: "valves open at "
+            texts.append(", ".join(f"{t if i == 0 else t[len(head):]} ({g})" for i, (g, t) in enumerate(parts)))
+    ptag, ptext = preset_tag(case.preset)
+    name = "_".join(t for t in [ptag] + tags if t)
+    texts = [t for t in texts if t]
+    label = " ".join(texts[:2]) + "".join(", " + t for t in texts[2:])  # "modified n=2, ν=1, split relief (D7)"
+    return name, (f"{ptext}: {label}" if ptext else label)
 
 
 def make_road(spec: dict, speed: float | None = None):
@@ -116,16 +195,18 @@ def run_case(case: VehicleCase, road_spec: dict, speed: float, t_end: float, fmu
     return simulate(car, road, speed, ds, t_end, progress=progress, desc=case.name, **opts)
 
 
+#: Welch segment of the seat-acceleration PSD [s] (bins of 1/PSD_SEGMENT = 0.1 Hz, Hann window, 50 % overlap)
+PSD_SEGMENT = 10.0
+
+
 def run_point(case: VehicleCase, road_spec: dict, speed: float, t_end: float, fmu_path: str,
               options: dict | None = None, psd: bool = False) -> dict:
     """One sweep point -> a row of KPIs (plus the seat-acceleration PSD if ``psd``)."""
     from . import kpi
     r = run_case(case, road_spec, speed, t_end, fmu_path, options)
     k = kpi.compute(r)
-    p0 = case.corner_params(r.car)[0]
-    row = {"case": case.name, "label": case.title, "model": r.car.name, "n": p0.n, "relief": p0.relief,
-           "reliefSplit": bool(p0.get("reliefSplit", True)), "nu": p0.nu, "speed": float(speed),
-           "road": road_label(road_spec)}
+    row = {"case": case.name, "label": case.title, "damper": describe(case, r.car)[1], "model": r.car.name,
+           **form_columns(case.corner_params(r.car)[0]), "speed": float(speed), "road": road_label(road_spec)}
     row.update(k)
     row.update({"n_steps": r.n_steps, "n_rejected": r.n_rejected, "wall_s": r.wall_s})
     if psd:
@@ -133,15 +214,89 @@ def run_point(case: VehicleCase, road_spec: dict, speed: float, t_end: float, fm
         fs = 1.0 / (r.t[1] - r.t[0])
         win = r.t >= k["t_start"]
         a = r.body_acc(r.car.seat_x, 0.0 if r.car.half else r.car.seat_y)[win]
-        f, P = signal.welch(a, fs=fs, nperseg=min(len(a), int(2 * fs)))  # 0.5 Hz bins, averaged
+        # PSD_SEGMENT s segments: 0.1 Hz bins, fine enough for the 1.2 Hz body mode (a shorter window
+        # gives coarser bins: 1/its length)
+        f, P = signal.welch(a, fs=fs, nperseg=min(len(a), int(PSD_SEGMENT * fs)))
         row["_psd"] = (f, P)
+        row["psd_df"] = float(f[1] - f[0])
     return row
+
+
+def form_columns(p) -> dict:
+    """The first corner's damper form as row columns; a parameter the damper does not use is empty
+    (no nu without relief or with a direct valve setting, no reliefSplit without relief)."""
+    relief = bool(p.get("relief"))
+    setting = int(p.get("reliefSetting", 1)) if relief else ""
+    return {"n": int(p.get("n")), "relief": relief,
+            "reliefSplit": bool(p.get("reliefSplit", True)) if relief else "",
+            "reliefSetting": setting, "nu": p.get("nu") if setting == 1 else "",
+            "relief_limit": damper_form(p)[2][1] if relief else ""}
+
+
+#: row columns that describe a run, not a statistic of it: never averaged over seeds
+_NOT_AVERAGED = ("speed", "t_start", "t_end", "n", "nu", "reliefSetting", "n_steps", "n_rejected", "wall_s", "psd_df")
+#: the integrator's counters and wall time: summed over the seeds (the cost of the mean)
+_SUMMED = ("n_steps", "n_rejected", "wall_s")
+
+
+def seed_mean(rows: list) -> dict:
+    """One row from the rows of the same case and speed on several road seeds: every KPI column
+    (a float from kpi.compute) holds the mean over the seeds and ``<kpi>_std`` the sample standard
+    deviation (ddof = 1; NaN for one seed); ``n_seeds``, ``seeds`` (e.g. "1 2 3 4"); the step
+    counts and wall time summed; the seat-acceleration PSD ("_psd") averaged."""
+    first = rows[0]
+    out = {k: v for k, v in first.items() if not k.startswith("_")}
+    kpis = [k for k, v in first.items() if isinstance(v, float) and not k.startswith("_") and k not in _NOT_AVERAGED]
+    stds = {}
+    for k in kpis:
+        x = np.array([r[k] for r in rows], dtype=float)
+        out[k] = float(np.mean(x))
+        stds[f"{k}_std"] = float(np.std(x, ddof=1)) if len(x) > 1 else float("nan")
+    for k in _SUMMED:
+        if k in first:
+            out[k] = type(first[k])(sum(r[k] for r in rows))
+    out["n_seeds"] = len(rows)
+    out["seeds"] = " ".join(str(r.get("_seed", "")) for r in rows)
+    out.update(stds)
+    if "_psd" in first:
+        f = first["_psd"][0]
+        if all(len(r["_psd"][0]) == len(f) for r in rows):
+            out["_psd"] = (f, np.mean([r["_psd"][1] for r in rows], axis=0))
+    return out
+
+
+def seed_points(points, seeds):
+    """[(case, road_spec, speed, t_end, options, psd), ...] -> the same points once per ISO road
+    seed (other roads once), and the groups of indices of each original point."""
+    out, groups = [], []
+    for c, rs, v, te, o, p in points:
+        ss = seeds if rs.get("kind", "iso") == "iso" else [rs.get("seed", None)]
+        groups.append(list(range(len(out), len(out) + len(ss))))
+        out += [(c, {**rs, "seed": s} if rs.get("kind", "iso") == "iso" else rs, v, te, o, p) for s in ss]
+    return out, groups
+
+
+def seed_sweep(points, seeds, fmu_path, **kw):
+    """:func:`sweep` over every seed of each point, then :func:`seed_mean` per point."""
+    pts, groups = seed_points(points, seeds)
+    rows = sweep(pts, fmu_path, **kw)
+    for r, (_, rs, *_rest) in zip(rows, pts):
+        r["_seed"] = rs.get("seed", "")
+    out = []
+    for (_, rs, *_rest), g in zip(points, groups):
+        row = seed_mean([rows[i] for i in g])
+        if rs.get("kind", "iso") == "iso":
+            row["road"] = road_label({**rs, "seed": " ".join(str(pts[i][1]["seed"]) for i in g)})
+        out.append(row)
+    return out
 
 
 def road_label(spec: dict) -> str:
     kind = spec.get("kind", "iso")
     if kind == "iso":
-        return f"ISO 8608 {spec.get('class', 'C')} seed {spec.get('seed', 0)} lr {spec.get('lr', 'independent')}"
+        seed = spec.get("seed", 0)
+        word = "seeds" if " " in str(seed) else "seed"
+        return f"ISO 8608 {spec.get('class', 'C')} {word} {seed} lr {spec.get('lr', 'independent')}"
     return kind
 
 
@@ -186,30 +341,83 @@ def sweep(points, fmu_path: str, n_workers: int = 1, scheduler: str | None = Non
 
 
 # --------------------------------------------------------------------------- standard case sets
-def tradeoff_cases(base=(), vehicle=()):
-    """Damper settings of the comfort / road-holding chart: conventional n = 2, 4, 6, 8; modified
-    n = 2, 4, 6 x nu = 0.7, 1.0, 1.5 with the paper's relief form and the split form (D7)."""
+#: the car-sized dampers of the vehicle studies: front car_front, rear car_rear (presets/README.md)
+CAR_PRESET = "front=car_front,rear=car_rear"
+#: the trade-off chart's valve settings: the presets' opening forces times these factors
+RELIEF_SCALES = (0.5, 0.7, 1.0, 1.4, 2.0)
+_F_RELIEF = ("F_relief_rebound", "F_relief_compression")
+
+
+def preset_corners(preset: str = CAR_PRESET) -> tuple:
+    """``VehicleCase.corners`` of a per-axle/corner --preset spec, read from the presets (what the
+    CLI's ``--preset`` gives without --set)."""
+    from .presets import load_preset
+    from .axle_presets import parse
+
+    def error(msg):
+        raise ValueError(msg)
+    return tuple((g, tuple(sorted(load_preset(name).items()))) for g, name in parse(preset, error).items())
+
+
+def car_variant(name, label, corners, preset=CAR_PRESET, vehicle=(), relief_scale=1.0, **overrides):
+    """A case on the car presets' corners (``corners`` as :func:`preset_corners` or the CLI gives
+    them) with ``overrides`` on every corner and the valves' opening forces times ``relief_scale``."""
+    label = label.format(preset=preset_names(preset))
+    out = []
+    for g, kv in corners:
+        d = dict(kv)
+        d.update(overrides)
+        if relief_scale != 1.0:
+            for k in _F_RELIEF:
+                d[k] = d[k] * relief_scale
+        out.append((g, tuple(sorted(d.items()))))
+    return VehicleCase(name, (), tuple(out), tuple(vehicle), label, preset)
+
+
+def car_cases(corners, vehicle=(), preset=CAR_PRESET):
+    """The car-sized comparison on the same roads (KPIs against speed, the PSD, the pothole): the
+    car presets' dampers with the relief valves off (conventional) and on, in the split form the
+    presets set (D7) and as the paper's eq. (11). A further damper (e.g. semi-active) is one more
+    entry of this list."""
+    return [
+        car_variant("car_conv", "{preset}: relief valves off (conventional)", corners, preset, vehicle,
+                    relief=False),
+        car_variant("car_mod_split", "{preset}: relief valves on, split relief (D7)", corners, preset, vehicle,
+                    relief=True, reliefSplit=True),
+        car_variant("car_mod_eq11", "{preset}: relief valves on, paper eq. (11)", corners, preset,
+                    vehicle, relief=True, reliefSplit=False),
+    ]
+
+
+def car_tradeoff_cases(corners, vehicle=(), preset=CAR_PRESET):
+    """The comfort / road-holding chart at car scale: the car presets with the relief valves off, and
+    on with the presets' opening forces times RELIEF_SCALES, in the split form (D7) and eq. (11)."""
+    out = [car_variant("car_conv", "{preset}: relief valves off", corners, preset, vehicle, relief=False)]
+    for split in (True, False):
+        tag = "split" if split else "eq11"
+        for f in RELIEF_SCALES:
+            out.append(car_variant(f"car_mod_{tag}_F{f:g}x", f"{{preset}}: valves at {f:g} x the presets' forces, "
+                                   + ("split relief (D7)" if split else "paper eq. (11)"), corners, preset, vehicle,
+                                   relief_scale=f, relief=True, reliefSplit=split))
+    return out
+
+
+def paper_tradeoff_cases(base=(), vehicle=()):
+    """The paper's own dampers on the car (not car-sized, docs/vehicle.md "Dampers"): conventional
+    n = 2, 4, 6, 8; modified n = 2, 4, 6 x nu = 0.7, 1.0, 1.5 with the paper's relief form (eq. 11)
+    and the split form (D7); each corner's eq. (15) k, m from the car."""
     b = tuple(base)
     v = tuple(vehicle)
     out = []
     for n in (2, 4, 6, 8):
-        out.append(VehicleCase(f"conv_n{n}", b + (("n", n), ("relief", False)), vehicle=v,
-                               label=f"conventional n={n}"))
+        out.append(VehicleCase(f"paper_conv_n{n}", b + (("n", n), ("relief", False)), vehicle=v,
+                               label=f"paper's damper: conventional n={n}"))
     for split in (False, True):
         for n in (2, 4, 6):
             for nu in (0.7, 1.0, 1.5):
-                tag = "split" if split else "paper"
-                out.append(VehicleCase(f"mod_n{n}_nu{nu}_{tag}",
+                tag = "split" if split else "eq11"
+                out.append(VehicleCase(f"paper_mod_n{n}_nu{nu:g}_{tag}",
                                        b + (("n", n), ("relief", True), ("nu", nu), ("reliefSplit", split)),
-                                       vehicle=v, label=f"modified n={n}, ν={nu}" + (", split" if split else "")))
+                                       vehicle=v, label=f"paper's damper: modified n={n}, ν={nu:g}, "
+                                       + ("split relief (D7)" if split else "paper eq. (11)")))
     return out
-
-
-def speed_cases(base=(), vehicle=()):
-    b, v = tuple(base), tuple(vehicle)
-    return [VehicleCase("conv_n2", b + (("n", 2), ("relief", False)), vehicle=v, label="conventional n=2"),
-            VehicleCase("conv_n6", b + (("n", 6), ("relief", False)), vehicle=v, label="conventional n=6"),
-            VehicleCase("mod_n2_nu1.0", b + (("n", 2), ("relief", True), ("nu", 1.0), ("reliefSplit", False)),
-                        vehicle=v, label="modified n=2, ν=1"),
-            VehicleCase("mod_n2_nu1.0_split", b + (("n", 2), ("relief", True), ("nu", 1.0), ("reliefSplit", True)),
-                        vehicle=v, label="modified n=2, ν=1, split relief")]

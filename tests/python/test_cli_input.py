@@ -213,12 +213,13 @@ def test_road_command_with_negative_length_writes_nothing(files):
 def test_valid_runs(fmu, files):
     p = run(["road", "--length", "20", "--no-progress", "--out", files / "road.csv"])
     assert p.returncode == 0 and p.stderr == "", p.stderr
-    rows = (files / "road.csv").read_text().splitlines()
+    rows = [r for r in (files / "road.csv").read_text().splitlines() if not r.startswith("#")]
     assert rows[0] == "s,z_left,z_right" and len(rows) == 1 + 401  # 0 to 20 m every 5 cm
     p = run(["fullcar", "--fmu", fmu, "--time", "0.05", "--set", "fl.nu=1.2", "--set", "m_s=1500",
              "--set", "HydraulicDamper.reliefSplit=false", "--no-progress", "--out", files / "fc.csv"])
     assert p.returncode == 0 and p.stderr == "", p.stderr
-    assert "mod_n2_nu1.0:FL:f" in (files / "fc.csv").read_text().splitlines()[0]
+    header = [r for r in (files / "fc.csv").read_text().splitlines() if not r.startswith("#")][0]
+    assert "mod_n2_nu1.2@FL+nu1@FR+nu1@RL+nu1@RR_eq11:FL:f" in header.split(",")
     p = run(["bump", "--fmu", fmu, "--case", "conv:n=4", "--set", "m_s=400", "--bump-time", "0.05", "--no-progress",
              "--out", files / "b.csv"])
     assert p.returncode == 0 and p.stderr == "", p.stderr

@@ -23,7 +23,7 @@ import pytest
 import independent_ride as IR
 from quartercar import kpi, roads
 from quartercar.vehicle import FullCar
-from quartercar.vehicle_study import VehicleCase, corner_dampers, make_road, run_case, run_point, tradeoff_cases
+from quartercar.vehicle_study import VehicleCase, corner_dampers, make_road, paper_tradeoff_cases, run_case, run_point
 
 T_END = 3.0
 KPI_REL = 2e-6  # measured 1.6e-7
@@ -248,19 +248,19 @@ def _within(x, printed, digits):
     return abs(x - printed) <= 0.5 * 10.0 ** -digits * (1 + 1e-4) + 1e-12
 
 
-def test_the_tradeoff_numbers_of_docs_vehicle_md(hd_fmu_path):
-    """docs/vehicle.md: class C, seed 1, 20 m/s, 5 s, the vehicle-figures settings: conventional
+def test_the_paper_damper_numbers_of_docs_vehicle_md(hd_fmu_path):
+    """docs/vehicle.md "The paper's own dampers on this car": class C, seed 1, 20 m/s, 5 s: conventional
     a_wz 1.55 -> 0.93 m/s^2 and tyre-load ratio 0.42 -> 0.24 from n = 2 to 8; eq. (11) as printed:
     tyre-load ratio 0.89-1.15, wheels off the ground 25-43 % of the time, travel RMS 36-47 mm;
     split form: a_wz 0.60-0.61 m/s^2, tyre-load ratio 0.24-0.25."""
     road = {"kind": "iso", "class": "C", "seed": 1, "lr": "independent", "length": 300.0}
     opts = {"rtol": 1e-5, "atol_rel": 1e-5, "kinks": False, "h_max": 4e-3}
-    rows = {c.name: run_point(c, road, 20.0, 5.0, str(hd_fmu_path), opts) for c in tradeoff_cases()}
+    rows = {c.name: run_point(c, road, 20.0, 5.0, str(hd_fmu_path), opts) for c in paper_tradeoff_cases()}
     assert len(rows) == 22
-    assert _within(rows["conv_n2"]["a_wz"], 1.55, 2) and _within(rows["conv_n8"]["a_wz"], 0.93, 2)
-    assert _within(rows["conv_n2"]["tyre_load_rms_rel_max"], 0.42, 2)
-    assert _within(rows["conv_n8"]["tyre_load_rms_rel_max"], 0.24, 2)
-    paper = [r for k, r in rows.items() if k.endswith("_paper")]
+    assert _within(rows["paper_conv_n2"]["a_wz"], 1.55, 2) and _within(rows["paper_conv_n8"]["a_wz"], 0.93, 2)
+    assert _within(rows["paper_conv_n2"]["tyre_load_rms_rel_max"], 0.42, 2)
+    assert _within(rows["paper_conv_n8"]["tyre_load_rms_rel_max"], 0.24, 2)
+    paper = [r for k, r in rows.items() if k.endswith("_eq11")]
     split = [r for k, r in rows.items() if k.endswith("_split")]
     assert len(paper) == len(split) == 9
 

@@ -32,8 +32,8 @@ def fmu(hd_fmu_path):
 
 
 def _read(path):
-    with open(path, newline="") as fh:
-        rows = list(csv.DictReader(fh))
+    with open(path, newline="") as fh:  # the provenance lines and the units row start with '#'
+        rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
     out = {}
     for k in rows[0]:
         try:
@@ -232,14 +232,14 @@ def test_fullcar_subcommand(fmu, tmp_path):
     c = _read(out)
     for corner in ("FL", "FR", "RL", "RR"):
         for col in ("s_rel", "f", "valve", "F_tyre"):
-            assert f"mod_n2_nu1.0:{corner}:{col}" in c
-    assert "mod_n2_nu1.0:a_z_seat" in c
+            assert f"mod_n2_nu1.5@F+nu1@R_eq11:{corner}:{col}" in c
+    assert "mod_n2_nu1.5@F+nu1@R_eq11:a_z_seat" in c
     k = _read(kp)
     assert k["a_wz"][0] > 0 and k["tyre_load_rms_rel_max"][0] > 0
     # front relief limit nu k X_i with nu = 1.5, k = k_sf; the rear keeps nu = 1
-    fd = c["mod_n2_nu1.0:FL:f_damp"]
+    fd = c["mod_n2_nu1.5@F+nu1@R_eq11:FL:f_damp"]
     assert np.abs(fd).max() == pytest.approx(1.5 * 25000.0 * 1.86e-3, rel=1e-6)
-    assert np.abs(c["mod_n2_nu1.0:RL:f_damp"]).max() == pytest.approx(27000.0 * 1.86e-3, rel=1e-6)
+    assert np.abs(c["mod_n2_nu1.5@F+nu1@R_eq11:RL:f_damp"]).max() == pytest.approx(27000.0 * 1.86e-3, rel=1e-6)
 
 
 def test_fullcar_rejects_foreign_road_options(fmu, capsys):
@@ -266,15 +266,24 @@ def test_vehicle_figures_quick_on_dask(fmu, tmp_path):
     """The demo's vehicle-figures on a small subset, through a local Dask cluster of 2 workers."""
     env = dict(os.environ, PYTHONPATH=str(ROOT / "rig"))
     cmd = [sys.executable, "-m", "quartercar", "vehicle-figures", "--quick", "--out", str(tmp_path), "--time", "2",
-           "--speeds", "10,20", "--workers", "2", "--no-progress", "--fmu", fmu]
+           "--speeds", "10,20", "--seeds", "1", "--workers", "2", "--no-progress", "--fmu", fmu]
     p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr
     for name in ("vehicle_accel_psd.png", "vehicle_kpi_speed.png", "vehicle_tradeoff.png", "vehicle_pothole.png"):
         assert (tmp_path / name).stat().st_size > 10000, name
-    rows = list(csv.DictReader(open(tmp_path / "vehicle_tradeoff.csv")))
-    assert len(rows) == 4 and all(float(r["a_wz"]) > 0 for r in rows)
-    speed = list(csv.DictReader(open(tmp_path / "vehicle_kpi_speed.csv")))
-    assert sorted({float(r["speed"]) for r in speed}) == [10.0, 20.0]
-    # vehicle-figures varies the damper settings itself
-    p = subprocess.run(cmd[:-2] + ["--fmu", fmu, "--set", "nu=2"], env=env, capture_output=True, text=True)
-    assert p.returncode == 2 and "varies nu itself" in p.stderr
+    rows = _read(tmp_path / "vehicle_tradeoff.csv")
+    assert len(rows["case"]) == 3 and (rows["a_wz"] > 0).all()
+    assert rows["case"] == ["car_conv", "car_mod_split_F2x", "car_mod_eq11_F2x"]
+    assert (rows["n_seeds"] == 1).all() and rows["seeds"].tolist() == [1.0] * 3
+    speed = _read(tmp_path / "vehicle_kpi_speed.csv")
+    assert sorted(set(speed["speed"])) == [10.0, 20.0]
+    # the car presets, relief valves off and on
+    assert speed["case"] == ["car_conv", "car_conv", "car_mod_split", "car_mod_split"]
+    assert all("car_front/car_rear" in lab for lab in speed["label"])
+    # vehicle-figures varies the relief settings itself
+    p = subprocess.run(cmd[:-2] + ["--fmu", fmu, "--set", "front.relief=false"], env=env, capture_output=True, text=True)
+    assert p.returncode == 2 and "varies relief itself" in p.stderr, p.stderr
+    # and needs dampers set by valve force
+    p = subprocess.run(cmd[:-2] + ["--fmu", fmu, "--preset", "paper_modified_nu1.0"], env=env, capture_output=True,
+                       text=True)
+    assert p.returncode == 2 and "reliefSetting = 3" in p.stderr, p.stderr
