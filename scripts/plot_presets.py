@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import os
 import pathlib
 import sys
 
@@ -38,6 +39,38 @@ def force_velocity(fmu, start_values):
     res = fmpy.simulate_fmu(str(fmu), start_time=0.0, stop_time=t_end, step_size=h, output_interval=h,
                             input=table, start_values=start_values, output=["v_rel", "f_damp"])
     return res["v_rel"], res["f_damp"]
+
+
+#: curves closer than this fraction of a panel's y-range everywhere in its x-range are drawn on one another
+COINCIDE = 0.01
+
+
+def coinciding(lines, x_range, y_span):
+    """Groups (of two or more) of the labelled lines that differ nowhere in x_range by more than
+    COINCIDE * y_span."""
+    groups = []
+    for line in lines:
+        x, y = np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float)
+        m = (x >= x_range[0]) & (x <= x_range[1])
+        for g in groups:
+            x0, y0 = np.asarray(g[0].get_xdata(), float), np.asarray(g[0].get_ydata(), float)
+            if len(x0) == len(x) and np.allclose(x0, x) and np.max(np.abs(y[m] - y0[m])) <= COINCIDE * y_span:
+                g.append(line)
+                break
+        else:
+            groups.append([line])
+    return [g for g in groups if len(g) > 1]
+
+
+def mark_coinciding(ax):
+    """A legend entry (no line) naming the curves of the panel that lie on one another."""
+    lines = [ln for ln in ax.get_lines() if not ln.get_label().startswith("_") and len(ln.get_xdata()) > 2]
+    lo, hi = ax.get_ylim()
+    for g in coinciding(lines, ax.get_xlim(), hi - lo):
+        labels = [ln.get_label() for ln in g]
+        head = os.path.commonprefix(labels)  # paper_modified_nu0.7, ...1.0, ...1.5 -> "paper_modified_nu"
+        names = head + ", ".join(lab[len(head):] for lab in labels)
+        ax.plot([], [], " ", label=f"{names} coincide here\n(within {COINCIDE:.0%} of the axis; see the zoom)")
 
 
 def main(argv=None):
@@ -98,6 +131,7 @@ def main(argv=None):
         a.axhline(0, color="0.5", lw=0.5)
         a.axvline(0, color="0.5", lw=0.5)
         a.set_xlabel("v_rel [m/s] (extension > 0)")
+        mark_coinciding(a)
         a.legend(fontsize=8, loc="upper left")
     for a in (ax[0, 1], ax[1, 0], ax[1, 1]):
         a.set_ylabel("f_damp [N]")

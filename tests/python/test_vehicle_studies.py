@@ -352,3 +352,20 @@ def test_the_car_results_of_docs_vehicle_md_and_the_readme(fmu):
     readme = (DOCS.parents[1] / "README.md").read_text()
     assert "relief valves on give a_wz 0.76 m/s² against 1.03 m/s²\n  with them off, at a dynamic tyre-load ratio of " \
            "0.234 against 0.224" in readme
+
+
+@pytest.mark.parametrize("argv,words", [
+    (["--seeds", "3-1"], ["--seeds 3-1", "A <= B"]),
+    (["--seeds", "1,x"], ["--seeds 1,x", "'x'"]),
+    (["--seeds", "1-2", "--seed", "4"], ["--seed and --seeds exclude each other"]),
+    (["--seeds", "1-2", "--road", "bump"], ["--seeds cannot be used with --road bump"]),
+])
+def test_bad_seeds_get_one_line(fmu, capsys, argv, words):
+    try:
+        rc = main(["kpi", "--fmu", fmu, "--speeds", "20", "--time", "1", "--workers", "1", "--no-progress", *argv])
+    except SystemExit as e:
+        rc = e.code
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1 and "Traceback" not in err, err
+    for w in words:
+        assert w in err, (w, err)
