@@ -60,7 +60,7 @@ FAULTS = [
      'ISO_CLASSES = {"A": 16e-6, "B": 64e-6, "C": 256e-6, "D": 1024e-6, "E": 4096e-6, "F": 16384e-6, '
      '"G": 63536e-6, "H": 262144e-6}', VEHICLE),
     ("kpi_corner_static_load", "per-corner tyre-load KPI divided by the front-left corner's static load",
-     "rig/quartercar/kpi.py", "r = rms(fdyn - 0.0) / result.f_static[j]", "r = rms(fdyn - 0.0) / result.f_static[0]",
+     "rig/quartercar/kpi.py", "r = f_rms / result.f_static[j]", "r = f_rms / result.f_static[0]",
      VEHICLE),
     ("kpi_default_window", "KPIs' default window starts 0.5 s (not 1 s) after the rear axle passed the fade-in",
      "rig/quartercar/kpi.py", "(car.wheelbase + 5.0) / result.speed + 1.0", "(car.wheelbase + 5.0) / result.speed + 0.5",
