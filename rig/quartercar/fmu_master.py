@@ -353,6 +353,25 @@ class FmuDamper:
             self._kinks_cache = sorted(out + [0.0])
         return self._kinks_cache
 
+    def set_u(self, u: float):
+        """Set the control input u_orifice (docs/model.md D18; held over the next communication steps).
+        The relief valves' opening velocities move with u: :meth:`kinks` recomputes them. A value the
+        FMU refuses raises RuntimeError with the FMU's message (the instance then needs :meth:`configure`)."""
+        import contextlib
+        import io
+        if not hasattr(self, "_vr_u"):
+            self._vr_u = (ctypes.c_uint * 1)(self.vr("u_orifice") if "u_orifice" in self.vars else 3)
+            self._val_u = (ctypes.c_double * 1)()
+        self._val_u[0] = u
+        log = io.StringIO()
+        with contextlib.redirect_stdout(log):
+            status = self._set(self._c, self._vr_u, 1, self._val_u)
+        if status > 1:  # the instance is in the error state: configure() starts again from fmi2Reset
+            self.params = None
+            errors, _ = _fmu_log_lines(log.getvalue())
+            raise RuntimeError(f"fmi2SetReal refused u_orifice = {u:g}: " + ("; ".join(errors) or "no message"))
+        self._kinks_cache = None
+
     def do_step(self, t: float, h: float):
         if self._dostep(self._c, ctypes.c_double(t), ctypes.c_double(h), 1) > 1:
             raise RuntimeError(f"FMU doStep failed at t={t}, h={h}")
@@ -381,27 +400,34 @@ class PythonDamper:
         self.params = params
         self._sd = damper_ref.ScalarDamper(params)  # both relief forms (docs/model.md D7)
 
+    def set_u(self, u: float):
+        """The control input u_orifice (D18): the piston orifice area a1 times u, for the force, the
+        kinks and the outputs of :meth:`make_reader` (the paper's parameters only: DamperParams)."""
+        if not (0.05 <= u <= 2.0):
+            raise RuntimeError(f"u_orifice = {u:g} is outside [0.05, 2]")
+        self.u = u
+        self._sd = damper_ref.ScalarDamper(self.params.with_(a1=self.params.a1 * u) if u != 1.0 else self.params)
+
     def kinks(self):
-        p = self.params
+        p = self._sd.p
         return [-p.v_relief, 0.0, p.v_relief] if p.relief else [0.0]
 
     def force(self, s, v):
         return self._sd.f(s, v)
 
     def make_reader(self, names):
-        p = self.params
-        fns = {"f": lambda s, v: float(damper_ref.f_total(s, v, p)),
-               "f_gas": lambda s, v: float(damper_ref.f_gas(s, p)),
-               "f_damp": lambda s, v: float(damper_ref.f_damp(v, p)),
-               "p12": lambda s, v: float(damper_ref.p12(v, p)),
-               "p32": lambda s, v: float(damper_ref.p32(v, p)),
-               "p30": lambda s, v: float(damper_ref.p30(s, p)),
-               "beta": lambda s, v: float(damper_ref.beta(v, p)),
-               "valve": lambda s, v: float(damper_ref.valve(v, p)),
-               "lossPower": lambda s, v: float(damper_ref.f_damp(v, p) * v)}
+        fns = {"f": lambda s, v, p: float(damper_ref.f_total(s, v, p)),
+               "f_gas": lambda s, v, p: float(damper_ref.f_gas(s, p)),
+               "f_damp": lambda s, v, p: float(damper_ref.f_damp(v, p)),
+               "p12": lambda s, v, p: float(damper_ref.p12(v, p)),
+               "p32": lambda s, v, p: float(damper_ref.p32(v, p)),
+               "p30": lambda s, v, p: float(damper_ref.p30(s, p)),
+               "beta": lambda s, v, p: float(damper_ref.beta(v, p)),
+               "valve": lambda s, v, p: float(damper_ref.valve(v, p)),
+               "lossPower": lambda s, v, p: float(damper_ref.f_damp(v, p) * v)}
 
-        def read():
-            return [fns[nm](*self._last) for nm in names]
+        def read():  # the parameters in force (a1 times u_orifice, see set_u)
+            return [fns[nm](*self._last, self._sd.p) for nm in names]
         return read
 
     def do_step(self, t, h):

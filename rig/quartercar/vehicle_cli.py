@@ -127,6 +127,64 @@ def _cases(args, st, fmu):
     return out
 
 
+def _control(args):
+    """The semi-active law of --control and its options (quartercar.control), every value checked;
+    None for no control (or --control passive: the passive damper, bit for bit the run without it)."""
+    from . import control as C
+    law = args.control or "passive"
+    opts = {"sky_gain": "--sky-gain", "ground_gain": "--ground-gain", "u_min": "--u-min", "u_max": "--u-max",
+            "control_period": "--control-period"}
+    if law == "passive":
+        reject_with(args, (f"--control {law}" if args.control else "no --control") + " (they apply to --control skyhook, groundhook or hybrid)", opts)
+        return None
+    if law == "skyhook":
+        reject_with(args, "--control skyhook (it uses --sky-gain only)", {"ground_gain": "--ground-gain"})
+    if law == "groundhook":
+        reject_with(args, "--control groundhook (it uses --ground-gain only)", {"sky_gain": "--sky-gain"})
+    u_min = C.Control.u_min if args.u_min is None else args.u_min
+    u_max = C.Control.u_max if args.u_max is None else args.u_max
+    if u_min > u_max:
+        raise CliError(f"--u-min {u_min:g} is above --u-max {u_max:g}: need u_min <= u_max, both in "
+                       f"[{C.U_LO:g}, {C.U_HI:g}]")
+    return C.Control(law, C.DEFAULT_SKY_GAIN if args.sky_gain is None else args.sky_gain,
+                     C.DEFAULT_GROUND_GAIN if args.ground_gain is None else args.ground_gain, u_min, u_max,
+                     C.DEFAULT_PERIOD if args.control_period is None else args.control_period)
+
+
+def _with_control(args, st, specs):
+    """The cases with the --control law; every corner's FMU is asked, before any run, to take the
+    u_orifice values the law may set (u_min, u_max and eight between: a set blow-off slope has a
+    u-dependent bound, docs/model.md D18)."""
+    import dataclasses
+    ctl = _control(args)
+    if ctl is None:
+        return specs
+    if args.fmu != "python":
+        from .fmu_master import FmuDamper
+        car = FullCar(**st.vehicle)
+        us = sorted({ctl.u_min, ctl.u_max} | {ctl.u_min * (ctl.u_max / ctl.u_min) ** (k / 9) for k in range(1, 9)})
+        damper, seen = None, set()
+        try:
+            for _, case in specs:
+                for p in case.corner_params(car):
+                    if p in seen:
+                        continue
+                    seen.add(p)
+                    if damper is None:
+                        damper = FmuDamper(args.fmu, p, instance_name="control_check")
+                    else:
+                        damper.configure(p)
+                    for u in us:
+                        try:
+                            damper.set_u(u)
+                        except RuntimeError as e:
+                            raise CliError(f"--u-min {ctl.u_min:g} / --u-max {ctl.u_max:g}: {e}") from None
+        finally:
+            if damper is not None:
+                damper.close()
+    return [(spec, dataclasses.replace(c, control=ctl)) for spec, c in specs]
+
+
 def _check_runs(args, st, specs, t_span, span_opt):
     """Before any simulation: every corner's damper parameters through the FMU once (eq. 15's k and
     m derived from the car unless set), the car's stiffest mode against the step budget."""
@@ -200,13 +258,15 @@ def cmd_fullcar(args):
     road = _road_spec(args, args.speed, args.time)
     specs = _cases(args, st, args.fmu)
     _check_runs(args, st, specs, args.time, "--time")
+    specs = _with_control(args, st, specs)
     cases = [c for _, c in specs]
     cols, rows = {}, []
     opts = {"rtol": args.rtol, "atol_rel": args.rtol, "dt_out": args.dt_out, "kinks": args.rtol <= 1e-6}
     for c in cases:
         r = run_case(c, road, args.speed, args.time, args.fmu, opts, progress=not args.no_progress)
         k = kpi.compute(r)
-        rows.append({"case": c.name, "label": c.title, "model": r.car.name, **k, "n_steps": r.n_steps,
+        rows.append({"case": c.name, "label": c.title, "model": r.car.name,
+                     **({"control": c.control.label} if c.control else {}), **k, "n_steps": r.n_steps,
                      "wall_s": r.wall_s})
         col = r.columns()
         if not cols:
@@ -283,6 +343,7 @@ def cmd_kpi(args):
     opts = {"rtol": args.rtol, "atol_rel": args.rtol, "kinks": args.rtol <= 1e-6, "h_max": 4e-3 if args.rtol > 1e-6 else 2e-3}
     road = _road_spec(args, max(speeds), args.time, "--speeds")  # one road for every speed
     _check_runs(args, st, specs, args.time, "--time")
+    specs = _with_control(args, st, specs)
     cases = [c for _, c in specs]
     pts = [(c, road, v, args.time, opts, False) for c in cases for v in speeds]
     rows = sweep(pts, args.fmu, n_workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress,
@@ -381,6 +442,27 @@ def _road_args(p, csv_ok=True):
     p.add_argument("--side", choices=["left", "right", "both"], default=None, help="track of the event (default left)")
 
 
+def _control_args(p):
+    from .control import DEFAULT_GROUND_GAIN, DEFAULT_PERIOD, DEFAULT_SKY_GAIN, LAWS, U_HI, U_LO, Control
+    gain = number(0.0, 1e6, unit="N*s/m")
+    u = number(U_LO, U_HI)
+    p.add_argument("--control", choices=list(LAWS), default=None,
+                   help="semi-active control of every damper's u_orifice (docs/vehicle.md): continuous skyhook, "
+                        "groundhook or their hybrid; passive (default) = no controller")
+    p.add_argument("--sky-gain", type=gain, default=None,
+                   help=f"skyhook gain c_sky [N*s/m], in [0, 1e6] (default {DEFAULT_SKY_GAIN:g}; skyhook, hybrid)")
+    p.add_argument("--ground-gain", type=gain, default=None,
+                   help=f"groundhook gain c_ground [N*s/m], in [0, 1e6] (default {DEFAULT_GROUND_GAIN:g}; groundhook, "
+                        "hybrid)")
+    p.add_argument("--u-min", type=u, default=None,
+                   help=f"hardest u_orifice the controller sets, in [{U_LO:g}, {U_HI:g}] (default {Control.u_min:g})")
+    p.add_argument("--u-max", type=u, default=None,
+                   help=f"softest u_orifice the controller sets, in [{U_LO:g}, {U_HI:g}] (default {Control.u_max:g})")
+    p.add_argument("--control-period", type=number(0.0, 0.1, unit="s"), default=None,
+                   help=f"controller sample period [s], in [0, 0.1], zero-order hold; 0 = after every accepted "
+                        f"step of the master (default {DEFAULT_PERIOD:g})")
+
+
 def add_subcommands(sub, damper_args, dask_args):
     veh_help = "m_s=1500, front.nu=1.2, RL.n=4"
     import argparse
@@ -399,6 +481,7 @@ def add_subcommands(sub, damper_args, dask_args):
     pf.add_argument("--out", default="results/fullcar.csv")
     pf.add_argument("--kpi-out", default=None, help="KPIs of each case into this CSV")
     _road_args(pf)
+    _control_args(pf)
     damper_args(pf, veh_help)
     pf.set_defaults(func=cmd_fullcar)
 
@@ -424,6 +507,7 @@ def add_subcommands(sub, damper_args, dask_args):
     pk.add_argument("--rtol", type=RTOL, default=1e-5, help="integrator tolerance, in [1e-10, 0.1] (default 1e-5)")
     pk.add_argument("--out", default="results/kpi.csv")
     _road_args(pk)
+    _control_args(pk)
     damper_args(pk, veh_help)
     dask_args(pk)
     pk.set_defaults(func=cmd_kpi)

@@ -10,6 +10,14 @@ crossing in a trial step, located on the cubic Hermite interpolant of that corne
 stiffness cap ``h <= 0.9 * 3.3 / max_j(|df_j/dv_j| mu_j)`` with ``mu_j`` the corner's inverse
 effective mass (wheel + body at the corner) keeps the explicit step stable.
 
+With a semi-active ``control`` (:class:`quartercar.control.Control`, not passive) the master samples the
+measured signals of every corner (body velocity at the corner, wheel velocity) at the controller's
+ticks (a fixed period, on which the steps end, or every accepted step with period 0), sets each
+damper's ``u_orifice`` (``fmi2SetReal`` of value reference 3) between steps, held until the next tick
+(zero-order hold), recomputes the corners' kinks (the valve opening velocities move with u) and the
+first stage of the next step (the force changed at the tick). A passive control is no controller:
+the run is the one without control, bit for bit.
+
 A run that cannot make progress stops with :class:`IntegrationError` after a bounded number of
 steps: a step rejected at the smallest step size :data:`H_MIN` (the error controller cannot meet
 the tolerance: an unstable model), a displacement beyond :data:`MAX_DISPLACEMENT` or a body angle
@@ -85,7 +93,10 @@ def fast_output_reader(damper, names=("f", "f_damp", "valve", "lossPower")):
 class VehicleTrajectory:
     t: np.ndarray
     y: np.ndarray
-    yd: np.ndarray
+    yd: np.ndarray  # derivative at the start of the step that follows each point
+    yd_end: np.ndarray | None = None  # with control: at the end of the step that reaches each point
+    u_t: np.ndarray | None = None  # with control: the ticks [s] ...
+    u: np.ndarray | None = None  # ... and the u_orifice per corner set at each (held until the next)
 
 
 class VehicleCoSimulation:
@@ -93,7 +104,7 @@ class VehicleCoSimulation:
 
     def __init__(self, car: FullCar, road, speed: float, dampers, rtol: float = 1e-6, atol_rel: float = 1e-5,
                  h_max: float = 2e-3, y0=None, kinks: bool = True, reset_dampers: bool = True,
-                 max_steps: int | None = None):
+                 max_steps: int | None = None, control=None):
         self.car = car
         self.max_steps = max_steps
         self.eq = VehicleEquations(car)
@@ -121,12 +132,52 @@ class VehicleCoSimulation:
         self.h = min(h_max, 1e-4)
         self._bps = [b for b in self.inputs.breakpoints if b > 0]
         self._s_min = [-0.999 * d.params.V0 / d.params.A_R for d in self.dampers]
+        self._use_kinks = kinks
         self._kinks = [sorted(d.kinks()) if kinks else [] for d in self.dampers]
         self.n_accepted = self.n_rejected = self.n_evals = self.n_kinks = 0
         self.ts, self.ys, self.yds = [], [], []
         self._k1 = self._deriv(self.t, self.y)
         self._sv0 = self._last
+        self.control = control if (control is not None and control.active) else None
+        if self.control is not None:
+            from .control import Controller
+            self._ctl = Controller(self.control, [d.params for d in self.dampers])
+            self._u = [None] * self.eq.nc
+            self.u_t, self.u_log, self.yd_end = [], [], []
+            self._tick_k = 0
+            self._next_tick = self.t
+            self._control_tick()
         self._append()
+
+    def _measured(self, y):
+        """(body vertical velocity at each corner, wheel velocity) of state y."""
+        eq = self.eq
+        nq, nb = eq.nq, eq.nb
+        zd, thd = y[nq], y[nq + 1]
+        phd = y[nq + 2] if nb == 3 else 0.0
+        vb = [zd - eq.x[j] * thd + eq.y[j] * phd for j in range(eq.nc)]
+        vw = [y[nq + nb + j] for j in range(eq.nc)]
+        return vb, vw
+
+    def _control_tick(self):
+        """At a controller tick (self.t): new u per corner from the measured signals, set on the dampers;
+        kinks and the first stage of the next step recomputed if any u changed."""
+        u = self._ctl.u(*self._measured(self.y))
+        changed = False
+        for j, d in enumerate(self.dampers):
+            if u[j] != self._u[j]:
+                d.set_u(u[j])
+                changed = True
+                if self._use_kinks:
+                    self._kinks[j] = sorted(d.kinks())
+        self._u = u
+        self.u_t.append(self.t)
+        self.u_log.append(list(u))
+        if changed:
+            self._k1 = self._deriv(self.t, self.y)
+            self._sv0 = self._last
+        self._tick_k += 1
+        self._next_tick = self._tick_k * self.control.period
 
     # one stage: road, travels, four FMU evaluations, vehicle equations
     def _deriv(self, t, y):
@@ -141,10 +192,12 @@ class VehicleCoSimulation:
         self._last = (v, f)
         return self.eq.deriv(y, s, f, zr)
 
-    def _append(self):
+    def _append(self, yd_end=None):
         self.ts.append(self.t)
         self.ys.append(self.y.copy())
         self.yds.append(self._k1.copy())
+        if self.control is not None:
+            self.yd_end.append(self._k1.copy() if yd_end is None else yd_end)
 
     def _attempt(self, t, y, k1, h):
         K = np.empty((7, self.n))
@@ -242,6 +295,9 @@ class VehicleCoSimulation:
                 self._bps.pop(0)
             if self._bps and self._bps[0] < target:
                 target = self._bps[0]
+            ctl = self.control
+            if ctl is not None and ctl.period > 0 and self._next_tick < target:
+                target = self._next_tick
             h = min(self.h, self.h_max)
             last = False
             if t + h >= target - 1e-12 * max(1.0, target):
@@ -282,7 +338,12 @@ class VehicleCoSimulation:
                 self.y = y_new
                 self._k1 = K[6]
                 self.n_accepted += 1
-                self._append()
+                if ctl is not None and (ctl.period == 0
+                                        or self.t >= self._next_tick - 1e-12 * max(1.0, self._next_tick)):
+                    self._control_tick()
+                    self._append(K[6])
+                else:
+                    self._append()
                 self._check_domain(y_new)
                 if progress is not None:
                     progress(self.t)
@@ -304,19 +365,25 @@ class VehicleCoSimulation:
         return self
 
     def trajectory(self):
-        return VehicleTrajectory(np.array(self.ts), np.array(self.ys), np.array(self.yds))
+        if self.control is None:
+            return VehicleTrajectory(np.array(self.ts), np.array(self.ys), np.array(self.yds))
+        return VehicleTrajectory(np.array(self.ts), np.array(self.ys), np.array(self.yds), np.array(self.yd_end),
+                                 np.array(self.u_t), np.array(self.u_log))
 
 
-def hermite(t, y, yd, tq):
-    """Cubic Hermite interpolation of states y (with derivatives yd) at times tq."""
+def hermite(t, y, yd, tq, yd_end=None):
+    """Cubic Hermite interpolation of states y (with derivatives yd) at times tq; ``yd_end``: the
+    derivatives at the end of the interval reaching each point where they differ from those of the
+    next interval's start (a controller tick)."""
     t = np.asarray(t)
     tq = np.asarray(tq)
+    yd1 = yd if yd_end is None else yd_end
     i = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, len(t) - 2)
     h = (t[i + 1] - t[i])[:, None]
     s = ((tq - t[i]) / (t[i + 1] - t[i]))[:, None]
     s2, s3 = s * s, s * s * s
     return ((2 * s3 - 3 * s2 + 1) * y[i] + (s3 - 2 * s2 + s) * h * yd[i]
-            + (-2 * s3 + 3 * s2) * y[i + 1] + (s3 - s2) * h * yd[i + 1])
+            + (-2 * s3 + 3 * s2) * y[i + 1] + (s3 - s2) * h * yd1[i + 1])
 
 
 @dataclass
@@ -342,6 +409,8 @@ class VehicleResult:
     n_rejected: int
     n_evals: int
     wall_s: float
+    u: np.ndarray | None = None  # with control: u_orifice per corner in force at each sample
+
 
     @property
     def corner_names(self):
@@ -377,18 +446,22 @@ class VehicleResult:
             cols[f"{c}:valve"] = self.valve[:, j]
             cols[f"{c}:F_tyre"] = self.f_static[j] + self.f_tyre[:, j]
             cols[f"{c}:F_tyre_dyn"] = self.f_tyre[:, j]
+            if self.u is not None:
+                cols[f"{c}:u_orifice"] = self.u[:, j]
         return cols
 
 
 def simulate(car: FullCar, road, speed: float, dampers, t_end: float, dt_out: float = 1e-3,
              rtol: float = 1e-6, atol_rel: float = 1e-5, h_max: float = 2e-3, progress: bool = False,
-             desc: str = "vehicle", kinks: bool = True) -> VehicleResult:
+             desc: str = "vehicle", kinks: bool = True, control=None) -> VehicleResult:
     """Run the co-simulation from rest and return the signals on a uniform grid of step dt_out.
 
     Damper outputs on the grid are the FMUs' direct-feedthrough outputs for the interpolated
-    inputs (``s_rel``, ``v_rel`` of the grid point), evaluated after the run."""
+    inputs (``s_rel``, ``v_rel`` of the grid point), evaluated after the run (with ``control``: at the
+    u_orifice in force at the grid point, the one set at the last tick at or before it)."""
     wall0 = time.perf_counter()
-    sim = VehicleCoSimulation(car, road, speed, dampers, rtol=rtol, atol_rel=atol_rel, h_max=h_max, kinks=kinks)
+    sim = VehicleCoSimulation(car, road, speed, dampers, rtol=rtol, atol_rel=atol_rel, h_max=h_max, kinks=kinks,
+                              control=control)
     if progress:
         import sys
         from tqdm.auto import tqdm
@@ -411,7 +484,7 @@ def simulate(car: FullCar, road, speed: float, dampers, t_end: float, dt_out: fl
             energy.append(float("nan"))
     tr = sim.trajectory()
     tq = np.linspace(0.0, t_end, int(round(t_end / dt_out)) + 1)
-    Y = hermite(tr.t, tr.y, tr.yd, tq)
+    Y = hermite(tr.t, tr.y, tr.yd, tq, tr.yd_end)
     Y[-1] = tr.y[-1]
     eq = sim.eq
     zr, _ = sim.inputs.at(tq)
@@ -422,7 +495,16 @@ def simulate(car: FullCar, road, speed: float, dampers, t_end: float, dt_out: fl
     A = np.empty((len(tq), eq.nq))
     FT = np.empty((len(tq), nc))
     readers = [fast_output_reader(d) for d in dampers]
+    U = None
+    if tr.u is not None:
+        U = tr.u[np.clip(np.searchsorted(tr.u_t, tq, side="right") - 1, 0, len(tr.u_t) - 1)]
+        u_now = [None] * nc
     for k in range(len(tq)):
+        if U is not None:
+            for j, d in enumerate(dampers):
+                if U[k, j] != u_now[j]:
+                    d.set_u(float(U[k, j]))
+                    u_now[j] = U[k, j]
         s, v = eq.rel(Y[k])
         S[k], V[k] = s, v
         f = []
@@ -435,4 +517,4 @@ def simulate(car: FullCar, road, speed: float, dampers, t_end: float, dt_out: fl
     return VehicleResult(car=car, speed=speed, t=tq, y=Y, acc=A, zr=zr, s_rel=S, v_rel=V, f=out[:, :, 0],
                          f_damp=out[:, :, 1], valve=out[:, :, 2], loss_power=out[:, :, 3], f_tyre=FT,
                          f_static=car.static_loads(), energy_fmu=np.array(energy), n_steps=sim.n_accepted,
-                         n_rejected=sim.n_rejected, n_evals=sim.n_evals, wall_s=time.perf_counter() - wall0)
+                         n_rejected=sim.n_rejected, n_evals=sim.n_evals, wall_s=time.perf_counter() - wall0, u=U)

@@ -43,6 +43,7 @@ class VehicleCase:
     corners: tuple = ()  # ((group, ((key, value), ...)), ...) per corner/axle overrides
     vehicle: tuple = ()  # ((FullCar field, value), ...)
     label: str = ""
+    control: object = None  # a quartercar.control.Control (semi-active u_orifice), None: passive
 
     def make_car(self) -> FullCar:
         return FullCar(**dict(self.vehicle))
@@ -113,7 +114,7 @@ def run_case(case: VehicleCase, road_spec: dict, speed: float, t_end: float, fmu
     ds = corner_dampers(fmu_path, params)
     road = make_road(road_spec, speed)
     opts = dict(options or {})
-    return simulate(car, road, speed, ds, t_end, progress=progress, desc=case.name, **opts)
+    return simulate(car, road, speed, ds, t_end, progress=progress, desc=case.name, control=case.control, **opts)
 
 
 def run_point(case: VehicleCase, road_spec: dict, speed: float, t_end: float, fmu_path: str,
@@ -126,6 +127,8 @@ def run_point(case: VehicleCase, road_spec: dict, speed: float, t_end: float, fm
     row = {"case": case.name, "label": case.title, "model": r.car.name, "n": p0.n, "relief": p0.relief,
            "reliefSplit": bool(p0.get("reliefSplit", True)), "nu": p0.nu, "speed": float(speed),
            "road": road_label(road_spec)}
+    if case.control is not None:
+        row["control"] = case.control.label
     row.update(k)
     row.update({"n_steps": r.n_steps, "n_rejected": r.n_rejected, "wall_s": r.wall_s})
     if psd:
