@@ -101,7 +101,11 @@ def test_law_against_an_independent_computation_every_corner_both_signs(law):
 
 
 def test_passive_law_and_bad_limits():
+    import pickle
+    from quartercar.vehicle_study import VehicleCase
     assert not Control("passive").active
+    case = VehicleCase("x", (("n", 2),), control=Control("skyhook", sky_gain=2000.0))
+    assert pickle.loads(pickle.dumps(case)) == case and hash(case) == hash(pickle.loads(pickle.dumps(case)))
     with pytest.raises(ValueError, match="u_min"):
         Control("skyhook", u_min=1.5, u_max=1.0)
     with pytest.raises(ValueError, match="law"):
@@ -275,3 +279,199 @@ def test_bad_control_options_one_line(fmu, tmp_path, cmd, name):
     for e in expected:
         assert e in lines[0], (e, lines[0])
     assert not (tmp_path / "x.csv").exists()
+
+
+# --------------------------------------------------------------------------- the study of docs/vehicle.md
+RUNS_CSV = ROOT / "docs" / "semiactive_runs.csv"
+STUDY_DAMPERS = ("conventional", "modified", "skyhook", "skyhook_orifice", "hybrid_orifice")
+#: the table's columns: (CSV KPI, scale to the printed unit)
+TABLE_KPIS = (("a_wz", 1.0), ("vdv_z", 1.0), ("tyre_load_rms_max", 1.0), ("travel_rms_max", 1000.0))
+
+
+def _runs():
+    import csv
+    with open(RUNS_CSV) as fh:
+        return list(csv.DictReader(fh))
+
+
+def _groups():
+    g = {}
+    for r in _runs():
+        g.setdefault((r["road_class"], float(r["speed"]), r["damper"]), []).append(r)
+    return g
+
+
+def _mean_std(rows, key, scale=1.0):
+    x = np.array([float(r[key]) * scale for r in rows])
+    return float(x.mean()), float(x.std(ddof=1))
+
+
+def _study_section():
+    text = (ROOT / "docs" / "vehicle.md").read_text()
+    start = text.index("### Semi-active against the modified damper")
+    end = text.find("\n## ", start)
+    return text[start:end]
+
+
+def _printed(cell):
+    """'0.741 ± 0.012' -> (0.741, 0.012, 3 digits)."""
+    m, s = [x.strip() for x in cell.split("±")]
+    digits = len(m.split(".")[1]) if "." in m else 0
+    return float(m), float(s), digits
+
+
+def _rounds_to(x, printed, digits):
+    return abs(x - printed) <= 0.5 * 10.0 ** -digits * (1 + 1e-6) + 1e-12
+
+
+def test_the_study_csv_is_complete():
+    g = _groups()
+    assert set(g) == {(c, v, d) for c in ("C", "D") for v in (10.0, 20.0, 30.0) for d in STUDY_DAMPERS}
+    for k, rows in g.items():
+        assert sorted(int(r["seed"]) for r in rows) == [1, 2, 3] and {float(r["time"]) for r in rows} == {20.0}, k
+
+
+def test_docs_vehicle_md_semiactive_table_is_the_study_csv():
+    g = _groups()
+    rows = [ln for ln in _study_section().splitlines() if ln.startswith("| C |") or ln.startswith("| D |")]
+    assert len(rows) == len(g) == 30
+    for ln in rows:
+        cells = [c.strip() for c in ln.strip("|").split("|")]
+        key = (cells[0], float(cells[1]), cells[2])
+        for (kpi, scale), cell in zip(TABLE_KPIS, cells[3:]):
+            m, s, dig = _printed(cell)
+            mean, std = _mean_std(g[key], kpi, scale)
+            assert _rounds_to(mean, m, dig) and _rounds_to(std, s, dig), (key, kpi, mean, std, cell)
+
+
+def _reduction(g, damper, kpi, against="conventional"):
+    """Mean over the six road/speed points of the relative change of the seed-mean KPI [%]."""
+    out = []
+    for c in ("C", "D"):
+        for v in (10.0, 20.0, 30.0):
+            out.append(100 * (_mean_std(g[(c, v, damper)], kpi)[0] / _mean_std(g[(c, v, against)], kpi)[0] - 1))
+    return float(np.mean(out))
+
+
+def test_a_row_of_the_study_csv_recomputes(fmu, tmp_path):
+    """Class C, seed 1, 20 m/s, every damper of the study, through the same kpi command lines (the
+    road as long as the study's: 30 m/s x 20 s + 50 m)."""
+    import csv
+    sys.path.insert(0, str(ROOT / "scripts"))
+    try:
+        import semiactive_study as S
+    finally:
+        sys.path.pop(0)
+    g = _groups()
+    assert [d[0] for d in S.DAMPERS] == list(STUDY_DAMPERS)
+    for name, dargs, _ in S.DAMPERS:
+        out = tmp_path / f"{name}.csv"
+        p = run_cli([*S.kpi_args(dargs, "C", 1, speeds="20", out=out), "--fmu", fmu, "--road-length", "650",
+                     "--workers", "1"], timeout=600)
+        assert p.returncode == 0, p.stderr[-2000:]
+        with open(out) as fh:
+            (row,) = list(csv.DictReader(fh))
+        (want,) = [r for r in g[("C", 20.0, name)] if r["seed"] == "1"]
+        for k in S.KPIS:
+            assert float(row[k]) == pytest.approx(float(want[k]), rel=1e-6), (name, k)
+
+
+def test_the_sample_period_numbers_of_docs_vehicle_md(fmu, tmp_path):
+    """docs/vehicle.md: skyhook_orifice, class C, seed 1, 20 m/s: a_wz at 0.5 ms and after every step
+    (the 1 ms value is the study CSV's)."""
+    import csv
+    import re
+    sys.path.insert(0, str(ROOT / "scripts"))
+    try:
+        import semiactive_study as S
+    finally:
+        sys.path.pop(0)
+    text = _study_section()
+    m = re.search(r"a_wz ([0-9.]+) m/s² at 1 ms, ([0-9.]+) at 0\.5 ms and ([0-9.]+) sampled after every", text)
+    assert m, "the sample-period sentence"
+    (one_ms,) = [r for r in _groups()[("C", 20.0, "skyhook_orifice")] if r["seed"] == "1"]
+    got = [float(one_ms["a_wz"])]
+    dargs = dict((n, d) for n, d, _ in S.DAMPERS)["skyhook_orifice"]
+    for per in ("0.0005", "0"):
+        out = tmp_path / f"p{per}.csv"
+        p = run_cli([*S.kpi_args(dargs, "C", 1, speeds="20", out=out), "--fmu", fmu, "--road-length", "650",
+                     "--workers", "1", "--control-period", per], timeout=600)
+        assert p.returncode == 0, p.stderr[-2000:]
+        with open(out) as fh:
+            got.append(float(list(csv.DictReader(fh))[0]["a_wz"]))
+    for x, printed in zip(got, m.groups()):
+        assert _rounds_to(x, float(printed), len(printed.split(".")[1])), (got, m.groups())
+
+
+SUMMARY_KPIS = ("a_wz", "vdv_z", "tyre_load_rms_max", "travel_rms_max")
+
+
+def test_docs_vehicle_md_semiactive_summary_is_the_study_csv():
+    """The summary table (mean change against the conventional damper over the six road/speed
+    points, in %), the modified damper's share of the bleed-less skyhook's a_wz reduction, the
+    seed-to-seed spread and the wall times, all from docs/semiactive_runs.csv."""
+    import re
+    g = _groups()
+    text = _study_section()
+    flat = " ".join(text.split())
+    rows = [ln for ln in text.splitlines() if re.match(r"\| (modified|skyhook|skyhook_orifice|hybrid_orifice) \| [+−-]", ln)]
+    assert len(rows) == 4
+    for ln in rows:
+        cells = [c.strip() for c in ln.strip("|").split("|")]
+        for kpi, cell in zip(SUMMARY_KPIS, cells[1:]):
+            printed = float(cell.replace("−", "-").replace("%", "").strip())
+            assert _rounds_to(_reduction(g, cells[0], kpi), printed, 0), (cells[0], kpi, cell)
+    m = re.search(r"gets ([0-9.]+) % of the bleed-less skyhook's a_wz reduction", flat)
+    assert m, "the share sentence"
+    share = 100 * _reduction(g, "modified", "a_wz") / _reduction(g, "skyhook_orifice", "a_wz")
+    assert _rounds_to(share, float(m.group(1)), 0), share
+    m = re.search(r"seed-to-seed standard deviation of a_wz is ([0-9.]+) % of the mean on average, at most ([0-9.]+) %",
+                  flat)
+    assert m, "the spread sentence"
+    rel = [100 * s / mu for mu, s in (_mean_std(rows_, "a_wz") for rows_ in g.values())]
+    assert _rounds_to(float(np.mean(rel)), float(m.group(1)), 1) and _rounds_to(max(rel), float(m.group(2)), 1), rel
+    m = re.search(r"wall time per 20 s run: ([0-9.]+) s \(conventional\), ([0-9.]+) s \(modified\), ([0-9.]+) s "
+                  r"\(skyhook\), ([0-9.]+) s \(skyhook_orifice\), ([0-9.]+) s \(hybrid_orifice\)", flat)
+    assert m, "the wall-time sentence"
+    for d, printed in zip(STUDY_DAMPERS, m.groups()):
+        w = np.mean([float(r["wall_s"]) for k, rs in g.items() if k[2] == d for r in rs])
+        assert _rounds_to(w, float(printed), len(printed.split(".")[1])), (d, w, printed)
+    walls = {d: float(p) for d, p in zip(STUDY_DAMPERS, m.groups())}
+    assert "The controlled runs take 2.5–2.9 times longer" in flat
+    ratios = [walls[d] / walls[b] for d in ("skyhook", "skyhook_orifice", "hybrid_orifice")
+              for b in ("conventional", "modified")]
+    assert round(min(ratios), 1) == 2.5 and round(max(ratios), 1) == 2.9, ratios
+    # the bullets repeat the summary table's changes
+    for pat, keys in ((r"gains little\*\* \(a_wz −(\d+) %\)", [("skyhook", "a_wz")]),
+                      (r"does much better \(a_wz −(\d+) %, VDV −(\d+) %\) at the cost of (\d+) % more suspension travel",
+                       [("modified", "a_wz"), ("modified", "vdv_z"), ("modified", "travel_rms_max")]),
+                      (r"most comfortable \(a_wz −(\d+) %\), at the price of the tyre load \(\+(\d+) %",
+                       [("skyhook_orifice", "a_wz"), ("skyhook_orifice", "tyre_load_rms_max")]),
+                      (r"keeps most of the comfort \(−(\d+) %\) with \+(\d+) % tyre load",
+                       [("hybrid_orifice", "a_wz"), ("hybrid_orifice", "tyre_load_rms_max")]),
+                      (r"like the conventional damper's \(\+(\d+) %\)", [("modified", "tyre_load_rms_max")])):
+        m = re.search(pat, flat)
+        assert m, pat
+        for (d, kpi), printed in zip(keys, m.groups()):
+            assert _rounds_to(abs(_reduction(g, d, kpi)), float(printed), 0), (d, kpi, printed)
+    # the ranking for every seed, and the closest pairs on the same road
+    order = ("skyhook_orifice", "hybrid_orifice", "modified", "skyhook", "conventional")
+    a = {(r["road_class"], float(r["speed"]), r["seed"], r["damper"]): float(r["a_wz"]) for r in _runs()}
+    points = {k[:3] for k in a}
+    assert len(points) == 18 and "18 of 18" in flat
+    for pt in points:
+        vals = [a[pt + (d,)] for d in order]
+        assert vals == sorted(vals), pt
+    m = re.search(r"hybrid_orifice against skyhook_orifice, differs by at least ([0-9.]+) %, skyhook against "
+                  r"conventional by at least ([0-9.]+) %", flat)
+    assert m, "the closest pairs"
+    for (lo, hi), printed in ((("skyhook_orifice", "hybrid_orifice"), m.group(1)),
+                              (("skyhook", "conventional"), m.group(2))):
+        least = min(100 * (a[pt + (hi,)] / a[pt + (lo,)] - 1) for pt in points)
+        assert _rounds_to(least, float(printed), 1), (lo, hi, least)
+    # the set-up's numbers: the window start (2.7 m wheelbase + 5 m fade-in) / v + 1 s at 30 and 10 m/s,
+    # the body corner's critical damping 2 sqrt(k_s m_c) of the default car
+    assert "1.3–1.8 s" in flat and round((2.7 + 5) / 30 + 1, 1) == 1.3 and round((2.7 + 5) / 10 + 1, 1) == 1.8
+    m_cf, m_cr = 1400 * 1.5 / 2.7 / 2, 1400 * 1.2 / 2.7 / 2
+    assert "≈ 6200 / 5800 N·s/m" in flat
+    assert round(2 * math.sqrt(25000 * m_cf), -2) == 6200 and round(2 * math.sqrt(27000 * m_cr), -2) == 5800
