@@ -44,6 +44,7 @@ class VehicleCase:
     vehicle: tuple = ()  # ((FullCar field, value), ...)
     label: str = ""
     preset: str = ""  # the --preset the corners' parameters came from ("car_front", "front=car_front,rear=car_rear")
+    control: object = None  # a quartercar.control.Control (semi-active u_orifice), None: passive
 
     def make_car(self) -> FullCar:
         return FullCar(**dict(self.vehicle))
@@ -192,7 +193,7 @@ def run_case(case: VehicleCase, road_spec: dict, speed: float, t_end: float, fmu
     ds = corner_dampers(fmu_path, params)
     road = make_road(road_spec, speed)
     opts = dict(options or {})
-    return simulate(car, road, speed, ds, t_end, progress=progress, desc=case.name, **opts)
+    return simulate(car, road, speed, ds, t_end, progress=progress, desc=case.name, control=case.control, **opts)
 
 
 #: Welch segment of the seat-acceleration PSD [s] (bins of 1/PSD_SEGMENT = 0.1 Hz, Hann window, 50 % overlap)
@@ -207,6 +208,8 @@ def run_point(case: VehicleCase, road_spec: dict, speed: float, t_end: float, fm
     k = kpi.compute(r)
     row = {"case": case.name, "label": case.title, "damper": describe(case, r.car)[1], "model": r.car.name,
            **form_columns(case.corner_params(r.car)[0]), "speed": float(speed), "road": road_label(road_spec)}
+    if case.control is not None:
+        row["control"] = case.control.label
     row.update(k)
     row.update({"n_steps": r.n_steps, "n_rejected": r.n_rejected, "wall_s": r.wall_s})
     if psd:
