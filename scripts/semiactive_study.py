@@ -63,8 +63,8 @@ def run_one(name, dargs, road_class, seed, tmp):
                        cwd=ROOT, env=env, capture_output=True, text=True)
     if p.returncode != 0:
         raise SystemExit(f"{name} {road_class} {seed}: {p.stderr.strip()}")
-    with open(out) as fh:
-        rows = list(csv.DictReader(fh))
+    with open(out) as fh:  # the kpi CSV's provenance lines and units row start with '#'
+        rows = list(csv.DictReader(ln for ln in fh if not ln.startswith("#")))
     print(f"{name} class {road_class} seed {seed}: " + ", ".join(f"{r['speed']} m/s a_wz {float(r['a_wz']):.3f}"
                                                                  for r in rows), flush=True)
     return [{"damper": name, "road_class": road_class, "seed": seed, "speed": float(r["speed"]), "time": TIME,

@@ -93,6 +93,17 @@ class Control:
         return cs * v_body - cg * v_wheel
 
     @property
+    def tag(self) -> str:
+        """A short name for case names: law, gains [N*s/m], u limits, and the period if not 1 ms
+        ("skyhook2000_u0.3-2", "hybrid2000-1000_u0.05-2_every_step"); "" when passive."""
+        if not self.active:
+            return ""
+        cs, cg = self.gains
+        g = {"skyhook": f"{cs:g}", "groundhook": f"{cg:g}", "hybrid": f"{cs:g}-{cg:g}"}[self.law]
+        per = "" if self.period == DEFAULT_PERIOD else (f"_T{self.period * 1e3:g}ms" if self.period > 0 else "_every_step")
+        return f"{self.law}{g}_u{self.u_min:g}-{self.u_max:g}{per}"
+
+    @property
     def label(self) -> str:
         if not self.active:
             return "passive"

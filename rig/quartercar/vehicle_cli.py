@@ -195,7 +195,9 @@ def _with_control(args, st, specs):
         finally:
             if damper is not None:
                 damper.close()
-    return [(spec, dataclasses.replace(c, control=ctl)) for spec, c in specs]
+    # the law in the name and label: a case's name says what it is (unique per damper and control)
+    return [(spec, dataclasses.replace(c, control=ctl, name=f"{c.name}_{ctl.tag}", label=f"{c.title}, {ctl.label}"))
+            for spec, c in specs]
 
 
 def _check_runs(args, st, specs, t_span, span_opt):

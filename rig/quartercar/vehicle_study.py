@@ -141,8 +141,9 @@ def describe(case: "VehicleCase", car: FullCar | None = None) -> tuple:
             head = head[:head.rfind(" ") + 1] if " " in head else ""  # whole words: "valves open at "
             texts.append(", ".join(f"{t if i == 0 else t[len(head):]} ({g})" for i, (g, t) in enumerate(parts)))
     ptag, ptext = preset_tag(case.preset)
-    name = "_".join(t for t in [ptag] + tags if t)
-    texts = [t for t in texts if t]
+    ctl = case.control if case.control is not None and case.control.active else None
+    name = "_".join(t for t in [ptag] + tags + [ctl.tag if ctl else ""] if t)
+    texts = [t for t in texts if t] + ([ctl.label] if ctl else [])
     label = " ".join(texts[:2]) + "".join(", " + t for t in texts[2:])  # "modified n=2, ν=1, split relief (D7)"
     return name, (f"{ptext}: {label}" if ptext else label)
 
@@ -377,11 +378,20 @@ def car_variant(name, label, corners, preset=CAR_PRESET, vehicle=(), relief_scal
     return VehicleCase(name, (), tuple(out), tuple(vehicle), label, preset)
 
 
+def _car_skyhook():
+    from .control import Control
+    return Control("skyhook", sky_gain=2000.0, u_min=0.3, u_max=2.0)
+
+
+#: the semi-active damper of the car comparison: skyhook on the conventional car damper (docs/vehicle.md)
+CAR_SKYHOOK = _car_skyhook()
+
+
 def car_cases(corners, vehicle=(), preset=CAR_PRESET):
     """The car-sized comparison on the same roads (KPIs against speed, the PSD, the pothole): the
     car presets' dampers with the relief valves off (conventional) and on, in the split form the
-    presets set (D7) and as the paper's eq. (11). A further damper (e.g. semi-active) is one more
-    entry of this list."""
+    presets set (D7) and as the paper's eq. (11), and the valves off with the semi-active skyhook
+    controller :data:`CAR_SKYHOOK` setting u_orifice (quartercar.control)."""
     return [
         car_variant("car_conv", "{preset}: relief valves off (conventional)", corners, preset, vehicle,
                     relief=False),
@@ -389,6 +399,8 @@ def car_cases(corners, vehicle=(), preset=CAR_PRESET):
                     relief=True, reliefSplit=True),
         car_variant("car_mod_eq11", "{preset}: relief valves on, paper eq. (11)", corners, preset,
                     vehicle, relief=True, reliefSplit=False),
+        replace(car_variant(f"car_conv_{CAR_SKYHOOK.tag}", "{preset}: relief valves off, semi-active "
+                            + CAR_SKYHOOK.label, corners, preset, vehicle, relief=False), control=CAR_SKYHOOK),
     ]
 
 

@@ -250,7 +250,8 @@ def test_passive_control_is_bit_for_bit_no_control(fmu, tmp_path):
                  "--control", "skyhook"])
     assert p.returncode == 0, p.stderr[-2000:]
     assert (tmp_path / "s.csv").read_bytes() != outs[0][0]
-    assert "FL:u_orifice" in (tmp_path / "s.csv").read_text().splitlines()[0]
+    header = next(ln for ln in (tmp_path / "s.csv").read_text().splitlines() if not ln.startswith("#"))
+    assert "FL:u_orifice" in header
 
 
 BAD = {
@@ -369,8 +370,8 @@ def test_a_row_of_the_study_csv_recomputes(fmu, tmp_path):
         p = run_cli([*S.kpi_args(dargs, "C", 1, speeds="20", out=out), "--fmu", fmu, "--road-length", "650",
                      "--workers", "1"], timeout=600)
         assert p.returncode == 0, p.stderr[-2000:]
-        with open(out) as fh:
-            (row,) = list(csv.DictReader(fh))
+        with open(out) as fh:  # the provenance lines and the units row start with '#'
+            (row,) = list(csv.DictReader(ln for ln in fh if not ln.startswith("#")))
         (want,) = [r for r in g[("C", 20.0, name)] if r["seed"] == "1"]
         for k in S.KPIS:
             assert float(row[k]) == pytest.approx(float(want[k]), rel=1e-6), (name, k)
@@ -397,8 +398,8 @@ def test_the_sample_period_numbers_of_docs_vehicle_md(fmu, tmp_path):
         p = run_cli([*S.kpi_args(dargs, "C", 1, speeds="20", out=out), "--fmu", fmu, "--road-length", "650",
                      "--workers", "1", "--control-period", per], timeout=600)
         assert p.returncode == 0, p.stderr[-2000:]
-        with open(out) as fh:
-            got.append(float(list(csv.DictReader(fh))[0]["a_wz"]))
+        with open(out) as fh:  # the provenance lines and the units row start with '#'
+            got.append(float(list(csv.DictReader(ln for ln in fh if not ln.startswith("#")))[0]["a_wz"]))
     for x, printed in zip(got, m.groups()):
         assert _rounds_to(x, float(printed), len(printed.split(".")[1])), (got, m.groups())
 
