@@ -18,9 +18,10 @@
 #                 split by concern), state.rs, uri.rs, fmi3/instance.rs
 #        all      all of the above (the default)
 #   FILE: any file of fmu-src/src or fmi-layer/src (e.g. fmi-layer/src/fmi2/state.rs).
-# The ffi.rs files (the export_fmi2!/export_fmi3! macros) are not mutated: cargo-mutants does
-# not mutate the bodies of macro_rules! definitions (it lists no mutant in them), and what they
-# do is tested only through the built cdylib (tests/rust, tests/python; docs/mutants.md).
+# The ffi.rs files (the export_fmi2!/export_fmi3! macros) and the C-ABI core ffi_core.rs are
+# not mutated: cargo-mutants does not mutate the bodies of macro_rules! definitions (it lists
+# no mutant in them), and what they and the core do is tested only through the built cdylib
+# (tests/rust, tests/python; docs/mutants.md).
 #
 # --in-place (the default here): cargo-mutants applies each mutant to this work tree and
 # reverts it, reusing the tree's incremental build in target/ (one mutant then costs an

@@ -8,12 +8,16 @@
 //! - [`model`]: what the layer needs from a model core — the [`model::Model`] trait and the
 //!   variable-table types ([`model::table`]), no FMI in them;
 //! - [`fmi2`]: the FMI 2.0 layer (state machines, instance, FMU state, the C ABI as the
-//!   [`export_fmi2!`] macro — the only `unsafe`);
+//!   [`export_fmi2!`] macro);
 //! - [`fmi3`]: the FMI 3.0 face over the same generic instance (its own state machines and
-//!   names; the C ABI as the [`export_fmi3!`] macro).
+//!   names; the C ABI as the [`export_fmi3!`] macro);
+//! - [`ffi_core`]: the C-ABI core both export macros call (the panic guard, argument checks,
+//!   arrays, instance and FMU-state handles, text). With the two `ffi` modules, the only `unsafe`.
 
 #![deny(unsafe_code)]
 
+#[allow(unsafe_code)]
+pub mod ffi_core;
 pub mod fmi2;
 pub mod fmi3;
 pub mod model;

@@ -1,6 +1,6 @@
 """The hot paths of the CS step and the ME stage calls run outside the FFI panic guard.
 
-fmi-layer/src/fmi2/ffi.rs (the FMI layer, compiled into each model's library): fmi2SetReal,
+fmi-layer/src/fmi2/ffi.rs (the FMI layer, compiled into each model's library; its C-ABI core fmi-layer/src/ffi_core.rs): fmi2SetReal,
 fmi2GetReal, fmi2DoStep (a Co-Simulation step) and fmi2SetTime, fmi2GetDerivatives, fmi2GetEventIndicators (a Model Exchange stage): each first
 tries the instance's `try_*_hot` method without `catch_unwind` (no call logging, after initialization, the usual
 call), and otherwise calls its guarded general entry (`*_guarded`, which catches panics and makes

@@ -1,21 +1,21 @@
 //! The FMI 2.0 C ABI: thin `extern "C"` entry points over [`Instance`], for any model.
 //!
-//! This is the only module with `unsafe`. [`export_fmi2!`](crate::export_fmi2) writes the 44
-//! functions of `fmi2Functions.h` (25 common, 9 Co-Simulation, 10 Model Exchange) for one model
-//! type; each checks its pointers, turns C arrays into slices, and runs the instance method
-//! inside `catch_unwind`, so that a panic becomes fmi2Fatal with the panic message logged
-//! instead of unwinding into the importer. Signatures are checked against fmi-sys's
-//! function-pointer typedefs at compile time.
+//! [`export_fmi2!`](crate::export_fmi2) writes the 44 functions of `fmi2Functions.h` (25
+//! common, 9 Co-Simulation, 10 Model Exchange) for one model type; each checks its pointers,
+//! turns C arrays into slices, and runs the instance method inside `catch_unwind`, so that a
+//! panic becomes fmi2Fatal with the panic message logged instead of unwinding into the importer.
+//! What FMI 2.0 shares with FMI 3.0 (the panic guard, argument checks, arrays, handles, text)
+//! is the C-ABI core [`crate::ffi_core`]; this module holds FMI 2.0's signatures, names, its
+//! logger callback and the hot paths. Signatures are checked against fmi-sys's function-pointer
+//! typedefs at compile time.
 
 #![allow(non_snake_case, non_upper_case_globals)]
 
-use std::ffi::{CStr, CString};
-use std::panic::{catch_unwind, AssertUnwindSafe};
-
 use fmi_sys::fmi2::*;
 
-use super::instance::{Failure, Instance, Logger};
+use super::instance::{Instance, Logger};
 use super::machine::{Func, Status};
+use crate::ffi_core::{array_out, c_text, guard, vrs_values, vrs_values_mut, CLog};
 use crate::model::Model;
 
 /// Everything the exported functions use (glob-imported by the module [`export_fmi2!`] writes).
@@ -24,19 +24,17 @@ pub mod prelude {
     pub use super::super::machine::{Func, Kind, Status};
     pub use super::super::uri;
     pub use super::{
-        deserialize_fmu_state_into, do_step_guarded, free_fmu_state_at, from_handle,
-        get_fmu_state_into, get_real_guarded, me_array_guarded, no_instance, null_arg, panic_text,
-        set_real_guarded, set_time_guarded, slice, slice_mut, text, to_handle, with_instance,
-        CLogger, HandleArg, HOT_MAX_VALUES,
+        do_step_guarded, get_real_guarded, me_array_guarded, no_instance, set_real_guarded,
+        set_time_guarded, with_instance, CLogger, HOT_MAX_VALUES,
     };
+    pub use crate::ffi_core::*;
     pub use fmi_sys::fmi2::*;
     pub use std::ffi::c_char;
-    pub use std::panic::{catch_unwind, AssertUnwindSafe};
 }
 
-/// The importer's logger callback and its environment pointer.
-pub struct CLogger {
-    pub logger: unsafe extern "C" fn(
+/// The importer's FMI 2.0 logger callback (printf-like) and its environment pointer.
+pub type CLogger = CLog<
+    unsafe extern "C" fn(
         fmi2ComponentEnvironment,
         fmi2String,
         fmi2Status,
@@ -44,16 +42,7 @@ pub struct CLogger {
         fmi2String,
         ...
     ),
-    pub env: fmi2ComponentEnvironment,
-}
-
-// SAFETY: the environment pointer is only handed back to the importer's own callback; the FMI
-// standard lets an instance be used from any thread as long as calls are not concurrent.
-unsafe impl Send for CLogger {}
-
-fn c_text(s: &str) -> CString {
-    CString::new(s.replace('\0', "\\0")).unwrap_or_default()
-}
+>;
 
 impl Logger for CLogger {
     fn log(&self, instance_name: &str, status: Status, category: &str, message: &str) {
@@ -73,22 +62,13 @@ impl Logger for CLogger {
     }
 }
 
-pub fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
-    if let Some(s) = p.downcast_ref::<&str>() {
-        (*s).to_string()
-    } else if let Some(s) = p.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "unknown panic payload".to_string()
-    }
-}
-
+/// A call with a NULL component, in FMI 2.0's words.
 pub fn no_instance(func: Func) -> fmi2Status {
     eprintln!("FMU: {} called with a NULL component", func.name());
     Status::Error as fmi2Status
 }
 
-/// Runs `body` on the instance behind `c`, catching panics.
+/// The panic guard ([`guard`]) with FMI 2.0's answer to a NULL component.
 ///
 /// # Safety
 /// `c` must be NULL or a component returned by `fmi2Instantiate` and not yet freed, and no other
@@ -99,27 +79,8 @@ pub unsafe fn with_instance<M: Model>(
     func: Func,
     body: impl FnOnce(&mut Instance<M>) -> Status,
 ) -> fmi2Status {
-    if c.is_null() {
-        return no_instance(func);
-    }
-    // SAFETY: see the function's contract.
-    let inst = unsafe { &mut *(c as *mut Instance<M>) };
-    match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
-        Ok(s) => s as fmi2Status,
-        Err(p) => {
-            let message = format!("internal error (panic): {}", panic_text(p.as_ref()));
-            let _ = catch_unwind(AssertUnwindSafe(|| {
-                inst.fail(
-                    func,
-                    Failure {
-                        status: Status::Fatal,
-                        message,
-                    },
-                )
-            }));
-            Status::Fatal as fmi2Status
-        }
-    }
+    // SAFETY: per the contract.
+    unsafe { guard::<M>(c, func, no_instance, body) }
 }
 
 /// Most values an exported hot path takes in one call (more go through the guarded path).
@@ -143,10 +104,14 @@ pub unsafe fn get_real_guarded<M: Model>(
     let f = Func::GetReal;
     // SAFETY: per the contract.
     unsafe {
-        with_instance::<M>(c, f, |i| match (slice(vr, nvr), slice_mut(value, nvr)) {
-            (Some(v), Some(o)) => i.get_real(v, o),
-            (None, _) => null_arg(i, f, "vr[]", nvr),
-            (_, None) => null_arg(i, f, "value[]", nvr),
+        with_instance::<M>(c, f, |i| {
+            vrs_values_mut(
+                i,
+                f,
+                (vr, nvr, "vr[]"),
+                (value, nvr, "value[]"),
+                |i, v, o| i.get_real(v, o),
+            )
         })
     }
 }
@@ -163,10 +128,14 @@ pub unsafe fn set_real_guarded<M: Model>(
     let f = Func::SetReal;
     // SAFETY: per the contract.
     unsafe {
-        with_instance::<M>(c, f, |i| match (slice(vr, nvr), slice(value, nvr)) {
-            (Some(v), Some(x)) => i.set_real(v, x),
-            (None, _) => null_arg(i, f, "vr[]", nvr),
-            (_, None) => null_arg(i, f, "value[]", nvr),
+        with_instance::<M>(c, f, |i| {
+            vrs_values(
+                i,
+                f,
+                (vr, nvr, "vr[]"),
+                (value, nvr, "value[]"),
+                |i, v, x| i.set_real(v, x),
+            )
         })
     }
 }
@@ -202,210 +171,7 @@ pub unsafe fn me_array_guarded<M: Model>(
     body: impl FnOnce(&mut Instance<M>, &mut [f64]) -> Status,
 ) -> fmi2Status {
     // SAFETY: per the contract.
-    unsafe {
-        with_instance::<M>(c, func, |i| match slice_mut(x, n) {
-            Some(out) => body(i, out),
-            None => null_arg(i, func, arg, n),
-        })
-    }
-}
-
-/// A C array as a slice: `Some(&[])` for n = 0, `None` for NULL with n > 0 or an impossible n.
-///
-/// # Safety
-/// When non-NULL, `p` must point to `n` valid elements.
-pub unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        return Some(&[]);
-    }
-    if p.is_null() || n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return None;
-    }
-    // SAFETY: see the function's contract.
-    Some(unsafe { std::slice::from_raw_parts(p, n) })
-}
-
-/// # Safety
-/// As [`slice`], and the memory must be writable and not aliased.
-pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        return Some(&mut []);
-    }
-    if p.is_null() || n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return None;
-    }
-    // SAFETY: see the function's contract.
-    Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
-}
-
-pub fn null_arg<M: Model>(inst: &mut Instance<M>, func: Func, what: &str, n: usize) -> Status {
-    if let Err(f) = inst.check_state(func) {
-        return inst.fail(func, f);
-    }
-    let why = if n > isize::MAX as usize / 8 {
-        format!("argument {what} has an impossible length {n}")
-    } else {
-        format!("argument {what} is NULL (length {n})")
-    };
-    inst.fail(func, Failure::error(why))
-}
-
-/// # Safety
-/// `s` must be NULL or a NUL-terminated string.
-pub unsafe fn text(s: fmi2String) -> Option<String> {
-    if s.is_null() {
-        None
-    } else {
-        // SAFETY: see the function's contract.
-        Some(unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned())
-    }
-}
-
-// FMU-state handles: the address of a heap cell of the instance that holds that same address
-// (see `Instance::get_fmu_state`). The FFI never dereferences a handle; the instance only
-// compares it with its live cells.
-
-pub fn to_handle(h: usize) -> fmi2FMUstate {
-    h as fmi2FMUstate
-}
-
-pub fn from_handle(p: fmi2FMUstate) -> usize {
-    p as usize
-}
-
-/// The FMU-state argument of the functions that read and write the importer's handle variable:
-/// fmi2GetFMUstate, fmi2FreeFMUstate, fmi2DeSerializeFMUstate and their FMI 3.0 namesakes
-/// (fmi3GetFMUState, fmi3FreeFMUState, fmi3DeserializeFMUState; the handle types of both
-/// standards are `void*`). The standards pass a pointer to the importer's variable; some
-/// importers (the Reference FMUs' fmusim) pass the handle itself, which is the address of the
-/// instance's cell holding that same handle. That misuse is recognised before anything is
-/// dereferenced, and nothing is then read or written through it (the cell already holds the
-/// handle, and a freed cell is never written), so both standards survive it alike.
-#[derive(Clone, Copy)]
-pub enum HandleArg {
-    /// A NULL pointer.
-    Null,
-    /// The handle itself instead of a pointer to it: a live state of the instance.
-    ByValue(usize),
-    /// A pointer to the importer's variable (the standard's use).
-    Var(*mut *mut std::ffi::c_void),
-}
-
-impl HandleArg {
-    /// Classifies `p` (only compares it with the live states of `inst`, never dereferences it).
-    pub fn of<M: Model>(inst: &Instance<M>, p: *mut *mut std::ffi::c_void) -> HandleArg {
-        if p.is_null() {
-            HandleArg::Null
-        } else if inst.is_live_state(p as usize) {
-            HandleArg::ByValue(p as usize)
-        } else {
-            HandleArg::Var(p)
-        }
-    }
-
-    /// The handle the importer gives: `None` for a NULL pointer or a variable holding NULL.
-    ///
-    /// # Safety
-    /// For [`HandleArg::Var`], the pointer must be valid for reading.
-    pub unsafe fn handle(self) -> Option<usize> {
-        match self {
-            HandleArg::Null => None,
-            HandleArg::ByValue(h) => Some(h),
-            // SAFETY: per the contract.
-            HandleArg::Var(p) => {
-                let h = unsafe { *p };
-                (!h.is_null()).then(|| from_handle(h))
-            }
-        }
-    }
-
-    /// Gives `h` to the importer: stored in its variable. Given by value, the handle is `h`
-    /// itself (an existing state keeps its handle), which its cell already holds.
-    ///
-    /// # Safety
-    /// For [`HandleArg::Var`], the pointer must be valid for writing.
-    pub unsafe fn put(self, h: usize) {
-        if let HandleArg::Var(p) = self {
-            // SAFETY: per the contract.
-            unsafe { *p = to_handle(h) }
-        }
-    }
-}
-
-/// fmi2GetFMUstate and fmi3GetFMUState: a new state (the variable holds NULL) or an update of
-/// the existing one; `arg` is the argument's name in the standard (for the NULL message).
-///
-/// # Safety
-/// `p` NULL, valid for reading and writing, or a live handle of `i` (see [`HandleArg`]).
-pub unsafe fn get_fmu_state_into<M: Model>(
-    i: &mut Instance<M>,
-    func: Func,
-    arg: &str,
-    p: *mut *mut std::ffi::c_void,
-) -> Status {
-    let at = HandleArg::of(i, p);
-    if let HandleArg::Null = at {
-        return null_arg(i, func, arg, 1);
-    }
-    // SAFETY: per the contract.
-    match i.get_fmu_state(unsafe { at.handle() }) {
-        Ok(h) => {
-            // SAFETY: per the contract.
-            unsafe { at.put(h) };
-            Status::Ok
-        }
-        Err(s) => s,
-    }
-}
-
-/// fmi2DeSerializeFMUstate and fmi3DeserializeFMUState: `size` bytes into a new state or the
-/// existing one; `arg` as in [`get_fmu_state_into`].
-///
-/// # Safety
-/// `bytes` NULL or `size` readable bytes; `p` as in [`get_fmu_state_into`].
-pub unsafe fn deserialize_fmu_state_into<M: Model>(
-    i: &mut Instance<M>,
-    func: Func,
-    arg: &str,
-    bytes: *const u8,
-    size: usize,
-    p: *mut *mut std::ffi::c_void,
-) -> Status {
-    let at = HandleArg::of(i, p);
-    if let HandleArg::Null = at {
-        return null_arg(i, func, arg, 1);
-    }
-    // SAFETY: per the contract.
-    let Some(bytes) = (unsafe { slice(bytes, size) }) else {
-        return null_arg(i, func, "serializedState[]", size);
-    };
-    // SAFETY: per the contract.
-    match i.deserialize(bytes, unsafe { at.handle() }) {
-        Ok(h) => {
-            // SAFETY: per the contract.
-            unsafe { at.put(h) };
-            Status::Ok
-        }
-        Err(s) => s,
-    }
-}
-
-/// fmi2FreeFMUstate and fmi3FreeFMUState after their own handling of a NULL argument: frees the
-/// state `h` that `at` gives, then, on success, sets the importer's variable to NULL. A handle
-/// given by value is not written through: its cell is gone (before this was shared, FMI 3.0
-/// wrote NULL into the cell it had just freed).
-///
-/// # Safety
-/// `at` from [`HandleArg::of`] with a pointer valid as in [`get_fmu_state_into`].
-pub unsafe fn free_fmu_state_at<M: Model>(i: &mut Instance<M>, at: HandleArg, h: usize) -> Status {
-    let s = i.free_fmu_state(h);
-    if s == Status::Ok {
-        if let HandleArg::Var(p) = at {
-            // SAFETY: per the contract; `p` is the importer's variable, not the freed cell.
-            unsafe { *p = std::ptr::null_mut() }
-        }
-    }
-    s
+    unsafe { with_instance::<M>(c, func, |i| array_out(i, func, (x, n, arg), body)) }
 }
 
 #[doc(hidden)]
@@ -423,12 +189,14 @@ macro_rules! __fmi2_getter {
         ) -> fmi2Status {
             // SAFETY: per the contract.
             unsafe {
-                with_instance::<M>(c, $func, |$i| {
-                    match (slice(vr, nvr), slice_mut(value, nvr)) {
-                        (Some($vrs), Some($out)) => $body,
-                        (None, _) => null_arg($i, $func, "vr[]", nvr),
-                        (_, None) => null_arg($i, $func, "value[]", nvr),
-                    }
+                with_instance::<M>(c, $func, |i| {
+                    vrs_values_mut(
+                        i,
+                        $func,
+                        (vr, nvr, "vr[]"),
+                        (value, nvr, "value[]"),
+                        |$i, $vrs, $out| $body,
+                    )
                 })
             }
         }
@@ -450,10 +218,14 @@ macro_rules! __fmi2_setter {
         ) -> fmi2Status {
             // SAFETY: per the contract.
             unsafe {
-                with_instance::<M>(c, $func, |$i| match (slice(vr, nvr), slice(value, nvr)) {
-                    (Some($vrs), Some($vals)) => $body,
-                    (None, _) => null_arg($i, $func, "vr[]", nvr),
-                    (_, None) => null_arg($i, $func, "value[]", nvr),
+                with_instance::<M>(c, $func, |i| {
+                    vrs_values(
+                        i,
+                        $func,
+                        (vr, nvr, "vr[]"),
+                        (value, nvr, "value[]"),
+                        |$i, $vrs, $vals| $body,
+                    )
                 })
             }
         }
@@ -470,9 +242,8 @@ macro_rules! __fmi2_me_array_getter {
         pub unsafe extern "C" fn $name(c: fmi2Component, x: *mut fmi2Real, n: usize) -> fmi2Status {
             // SAFETY: per the contract.
             unsafe {
-                with_instance::<M>(c, $func, |$i| match slice_mut(x, n) {
-                    Some($out) => $body,
-                    None => null_arg($i, $func, $arg, n),
+                with_instance::<M>(c, $func, |i| {
+                    array_out(i, $func, (x, n, $arg), |$i, $out| $body)
                 })
             }
         }
@@ -543,7 +314,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     _visible: fmi2Boolean,
     loggingOn: fmi2Boolean,
 ) -> fmi2Component {
-    let r = catch_unwind(AssertUnwindSafe(|| {
+    instantiate_guarded::<M>("fmi2Instantiate", || {
         if functions.is_null() {
             eprintln!("{}: fmi2Instantiate called with NULL callback functions", <M as Model>::INFO.model_identifier);
             return std::ptr::null_mut();
@@ -560,16 +331,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let (name, guid, res) =
             unsafe { (text(instanceName), text(fmuGUID), text(fmuResourceLocation)) };
         let refuse = |logger: &Option<Box<dyn Logger>>, msg: &str| {
-            match logger {
-                Some(l) => l.log(
-                    name.as_deref().unwrap_or(""),
-                    Status::Error,
-                    "logStatusError",
-                    msg,
-                ),
-                None => eprintln!("{}: {msg}", <M as Model>::INFO.model_identifier),
-            }
-            std::ptr::null_mut()
+            refuse_instance::<M>(logger, name.as_deref(), msg)
         };
         let Some(name) = name.clone() else {
             return refuse(&logger, "fmi2Instantiate: instanceName is NULL");
@@ -598,15 +360,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         }
         let resources = res.as_deref().and_then(uri::file_uri_to_path);
         let inst = Box::new(Instance::<M>::with_guid(&name, kind, logger, loggingOn != 0, resources, expected));
-        Box::into_raw(inst) as fmi2Component
-    }));
-    r.unwrap_or_else(|p| {
-        eprintln!(
-            "{}: fmi2Instantiate: internal error (panic): {}",
-            <M as Model>::INFO.model_identifier,
-            panic_text(p.as_ref())
-        );
-        std::ptr::null_mut()
+        into_handle(inst)
     })
 }
 
@@ -618,13 +372,8 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
         no_instance(Func::FreeInstance);
         return;
     }
-    // SAFETY: created by Box::into_raw in fmi2Instantiate and not freed yet (caller's contract).
-    let inst = unsafe { Box::from_raw(c as *mut Instance<M>) };
-    let _ = catch_unwind(AssertUnwindSafe(move || {
-        let mut inst = inst;
-        inst.free();
-        drop(inst);
-    }));
+    // SAFETY: made by fmi2Instantiate and not freed yet (caller's contract).
+    unsafe { free_instance::<M>(c) }
 }
 
 // ---- lifecycle ------------------------------------------------------------------------------
@@ -641,13 +390,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     // SAFETY: per the contract.
     unsafe {
         with_instance::<M>(c, Func::SetDebugLogging, |i| {
-            match slice(categories, nCategories) {
-                Some(cats) => {
-                    let names: Vec<Option<String>> = cats.iter().map(|&s| text(s)).collect();
-                    i.set_debug_logging(loggingOn != 0, &names)
-                }
-                None => null_arg(i, Func::SetDebugLogging, "categories[]", nCategories),
-            }
+            set_debug_logging(i, Func::SetDebugLogging, loggingOn != 0, categories, nCategories)
         })
     }
 }
@@ -893,16 +636,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     // SAFETY: per the contract.
     unsafe {
         with_instance::<M>(c, Func::SerializedFMUstateSize, |i| {
-            if size.is_null() {
-                return null_arg(i, Func::SerializedFMUstateSize, "size", 1);
-            }
-            match i.serialized_size(from_handle(FMUstate)) {
-                Ok(n) => {
-                    *size = n;
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
+            serialized_size_into(i, Func::SerializedFMUstateSize, FMUstate, size)
         })
     }
 }
@@ -919,10 +653,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     // SAFETY: per the contract.
     unsafe {
         with_instance::<M>(c, Func::SerializeFMUstate, |i| {
-            match slice_mut(serializedState as *mut u8, size) {
-                Some(out) => i.serialize(from_handle(FMUstate), out),
-                None => null_arg(i, Func::SerializeFMUstate, "serializedState[]", size),
-            }
+            serialize_fmu_state_into(i, Func::SerializeFMUstate, FMUstate, serializedState as *mut u8, size)
         })
     }
 }
@@ -968,20 +699,15 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     // SAFETY: per the contract.
     unsafe {
         with_instance::<M>(c, f, |i| {
-            match (
-                slice(vUnknown_ref, nUnknown),
-                slice(vKnown_ref, nKnown),
-                slice(dvKnown, nKnown),
-                slice_mut(dvUnknown, nUnknown),
-            ) {
-                (Some(u), Some(k), Some(dk), Some(out)) => {
-                    i.get_directional_derivative(u, k, dk, out)
-                }
-                (None, ..) => null_arg(i, f, "vUnknown_ref[]", nUnknown),
-                (_, None, ..) => null_arg(i, f, "vKnown_ref[]", nKnown),
-                (_, _, None, _) => null_arg(i, f, "dvKnown[]", nKnown),
-                _ => null_arg(i, f, "dvUnknown[]", nUnknown),
-            }
+            derivative_arrays(
+                i,
+                f,
+                (vUnknown_ref, nUnknown, "vUnknown_ref[]"),
+                (vKnown_ref, nKnown, "vKnown_ref[]"),
+                (dvKnown, nKnown, "dvKnown[]"),
+                (dvUnknown, nUnknown, "dvUnknown[]"),
+                |i, u, k, dk, out| i.get_directional_derivative(u, k, dk, out),
+            )
         })
     }
 }
@@ -1026,12 +752,8 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     // SAFETY: per the contract.
     unsafe {
         with_instance::<M>(c, f, |i| {
-            match (slice(vr, nvr), slice(order, nvr), slice_mut(value, nvr)) {
-                (Some(v), Some(o), Some(x)) => i.get_real_output_derivatives(v, o, x),
-                (None, ..) => null_arg(i, f, "vr[]", nvr),
-                (_, None, _) => null_arg(i, f, "order[]", nvr),
-                _ => null_arg(i, f, "value[]", nvr),
-            }
+            output_derivative_arrays(i, f, (vr, nvr, "vr[]"), (order, "order[]"), (value, nvr, "value[]"),
+                |i, v, o, x| i.get_real_output_derivatives(v, o, x))
         })
     }
 }
@@ -1101,18 +823,16 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
     // SAFETY: per the contract.
     unsafe {
         with_instance::<M>(c, f, |i| {
-            if value.is_null() {
-                return null_arg(i, f, "value", 1);
-            }
             match s {
-                fmi2StatusKind_fmi2LastSuccessfulTime => match i.last_successful_time() {
-                    Ok(t) => {
-                        *value = t;
-                        Status::Ok
+                fmi2StatusKind_fmi2LastSuccessfulTime => {
+                    write_out(i, f, value, "value", |i| i.last_successful_time())
+                }
+                other => {
+                    if value.is_null() {
+                        return null_arg(i, f, "value", 1);
                     }
-                    Err(e) => e,
-                },
-                other => i.bad_status_kind(f, i64::from(other)),
+                    i.bad_status_kind(f, i64::from(other))
+                }
             }
         })
     }
@@ -1151,18 +871,16 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     // SAFETY: per the contract.
     unsafe {
         with_instance::<M>(c, f, |i| {
-            if value.is_null() {
-                return null_arg(i, f, "value", 1);
-            }
             match s {
-                fmi2StatusKind_fmi2Terminated => match i.terminated_status() {
-                    Ok(b) => {
-                        *value = fmi2Boolean::from(b);
-                        Status::Ok
+                fmi2StatusKind_fmi2Terminated => write_out(i, f, value, "value", |i| {
+                    i.terminated_status().map(fmi2Boolean::from)
+                }),
+                other => {
+                    if value.is_null() {
+                        return null_arg(i, f, "value", 1);
                     }
-                    Err(e) => e,
-                },
-                other => i.bad_status_kind(f, i64::from(other)),
+                    i.bad_status_kind(f, i64::from(other))
+                }
             }
         })
     }
@@ -1262,20 +980,7 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     // SAFETY: per the contract.
     unsafe {
         with_instance::<M>(c, f, |i| {
-            if enterEventMode.is_null() {
-                return null_arg(i, f, "enterEventMode", 1);
-            }
-            if terminateSimulation.is_null() {
-                return null_arg(i, f, "terminateSimulation", 1);
-            }
-            match i.completed_integrator_step() {
-                Ok((e, t)) => {
-                    *enterEventMode = fmi2Boolean::from(e);
-                    *terminateSimulation = fmi2Boolean::from(t);
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
+            completed_integrator_step(i, f, enterEventMode, terminateSimulation)
         })
     }
 }
@@ -1307,10 +1012,7 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(
     let f = Func::SetContinuousStates;
     // SAFETY: per the contract.
     unsafe {
-        with_instance::<M>(c, f, |i| match slice(x, nx) {
-            Some(x) => i.set_continuous_states(x),
-            None => null_arg(i, f, "x[]", nx),
-        })
+        with_instance::<M>(c, f, |i| array_in(i, f, (x, nx, "x[]"), |i, x| i.set_continuous_states(x)))
     }
 }
 

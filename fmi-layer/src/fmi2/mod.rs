@@ -1,7 +1,8 @@
 //! The FMI 2.0 layer, written once over any [`Model`](crate::model::Model):
 //! [`machine`] (the Co-Simulation and Model Exchange state machines as data) ←
 //! [`state`] (FMU states as plain, portable bytes) ← [`instance`] (dispatch from the variable
-//! table, validation, status escalation, logging) ← [`ffi`] (the C ABI, the only `unsafe`).
+//! table, validation, status escalation, logging) ← [`ffi`] (the C ABI over the C-ABI core
+//! [`crate::ffi_core`]; with it, the only `unsafe`).
 //!
 //! Its unit tests need a model, so they live in a model crate of the workspace
 //! (`fmu-src/src/layer_tests/fmi2/`).

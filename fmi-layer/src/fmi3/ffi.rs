@@ -1,50 +1,37 @@
 //! The FMI 3.0 C ABI: thin `extern "C"` entry points over the shared [`Instance`], for any
 //! model. [`export_fmi3!`](crate::export_fmi3) writes every function of `fmi3Functions.h`;
 //! each checks its pointers and array lengths, turns C arrays into slices and runs the instance
-//! method inside `catch_unwind` (the FMI 2.0 layer's guard: a panic becomes fmi3Fatal with its
-//! message logged). Signatures are checked against fmi-sys's `fmi3*TYPE` at compile time. The
-//! functions of unsupported features (Scheduled Execution, clocks, Binary, configuration mode,
-//! integer and float widths the model has no variables of) return fmi3Error with a message
-//! naming the function.
+//! method inside `catch_unwind` (a panic becomes fmi3Fatal with its message logged). What FMI 3.0
+//! shares with FMI 2.0 (the panic guard, argument checks, arrays, handles, text) is the C-ABI
+//! core [`crate::ffi_core`]; this module holds FMI 3.0's signatures, names, its logger callback,
+//! its array-length checks and status mapping. Signatures are checked against fmi-sys's
+//! `fmi3*TYPE` at compile time. The functions of unsupported features (Scheduled Execution,
+//! clocks, Binary, configuration mode, integer and float widths the model has no variables of)
+//! return fmi3Error with a message naming the function.
 
 #![allow(non_snake_case, non_upper_case_globals)]
 
-use std::ffi::CString;
-
 use fmi_sys::fmi3::*;
 
-use crate::fmi2::instance::{Failure, Instance, Logger};
+use crate::ffi_core::{arg_error, c_text, guard, CLog};
+use crate::fmi2::instance::{Instance, Logger};
 use crate::fmi2::machine::{Func, Status};
 use crate::model::Model;
 
 /// Everything the exported functions use (glob-imported by the module [`export_fmi3!`] writes).
 pub mod prelude {
     pub use super::super::instance::{co_simulation_refusal, instantiation_token, DependencyKind};
-    pub use super::{count_error, me_count, st, with3, CLogger3, MeArray};
-    pub use crate::fmi2::ffi::{
-        deserialize_fmu_state_into, free_fmu_state_at, from_handle, get_fmu_state_into, null_arg,
-        panic_text, slice, slice_mut, text, to_handle, HandleArg,
-    };
+    pub use super::{me_count, st, values_count, with3, CLogger3, MeArray};
+    pub use crate::ffi_core::*;
     pub use crate::fmi2::instance::{Failure, Instance, Logger};
     pub use crate::fmi2::machine::{Func, Kind, Standard, Status};
     pub use fmi_sys::fmi3::*;
     pub use std::ffi::c_char;
-    pub use std::panic::{catch_unwind, AssertUnwindSafe};
 }
 
 /// The importer's fmi3LogMessageCallback and its instance environment.
-pub struct CLogger3 {
-    pub logger: unsafe extern "C" fn(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String),
-    pub env: fmi3InstanceEnvironment,
-}
-
-// SAFETY: the environment pointer is only handed back to the importer's own callback; the FMI
-// standard lets an instance be used from any thread as long as calls are not concurrent.
-unsafe impl Send for CLogger3 {}
-
-fn c_text(s: &str) -> CString {
-    CString::new(s.replace('\0', "\\0")).unwrap_or_default()
-}
+pub type CLogger3 =
+    CLog<unsafe extern "C" fn(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String)>;
 
 impl Logger for CLogger3 {
     fn log(&self, _instance_name: &str, status: Status, category: &str, message: &str) {
@@ -63,35 +50,43 @@ pub fn st(s: u32) -> fmi3Status {
     s as fmi3Status
 }
 
-/// [`with_instance`](crate::fmi2::ffi::with_instance) for FMI 3.0: a NULL instance is reported
-/// under the FMI 3.0 name of the function.
+/// A call with a NULL instance, in FMI 3.0's words.
+#[inline(always)]
+fn no_instance3(func: Func) -> u32 {
+    eprintln!(
+        "FMU: {} called with a NULL instance",
+        func.name_in(crate::fmi3::FMI3)
+    );
+    Status::Error as u32
+}
+
+/// The panic guard ([`guard`]) with FMI 3.0's answer to a NULL instance.
 ///
 /// # Safety
-/// As `with_instance`: `c` NULL or a live instance, no concurrent call on it.
+/// As [`guard`]: `c` NULL or a live instance, no concurrent call on it.
 #[inline(always)]
 pub unsafe fn with3<M: Model>(
     c: fmi3Instance,
     func: Func,
     body: impl FnOnce(&mut Instance<M>) -> Status,
 ) -> u32 {
-    if c.is_null() {
-        eprintln!(
-            "FMU: {} called with a NULL instance",
-            func.name_in(crate::fmi3::FMI3)
-        );
-        return Status::Error as u32;
-    }
     // SAFETY: per the contract.
-    unsafe { crate::fmi2::ffi::with_instance::<M>(c, func, body) }
+    unsafe { guard::<M>(c, func, no_instance3, body) }
 }
 
-/// fmi3Error for array lengths that disagree, after the state check (so a call in a wrong
-/// state gets that message first).
-pub fn count_error<M: Model>(inst: &mut Instance<M>, func: Func, msg: String) -> Status {
-    if let Err(f) = inst.check_state(func) {
-        return inst.fail(func, f);
-    }
-    inst.fail(func, Failure::error(msg))
+/// FMI 3.0's array-length check of the getters and setters: `nValues` must equal
+/// `nValueReferences` (every variable is a scalar). `None`: the lengths agree.
+pub fn values_count<M: Model>(
+    inst: &mut Instance<M>,
+    func: Func,
+    n_values: usize,
+    n_value_references: usize,
+) -> Option<Status> {
+    (n_values != n_value_references).then(|| {
+        arg_error(inst, func, format!(
+            "nValues = {n_values} but nValueReferences = {n_value_references}: every variable is a scalar"
+        ))
+    })
 }
 
 /// What the Model Exchange arrays of FMI 3.0 hold: the continuous states (and their derivatives
@@ -128,7 +123,7 @@ pub fn me_count<M: Model>(
         ),
     };
     (n != want).then(|| {
-        count_error(inst, func, format!(
+        arg_error(inst, func, format!(
             "{arg} = {n}, but the model has {want} {what} (the <{element}> elements of the <ModelStructure> in modelDescription.xml)"
         ))
     })
@@ -151,16 +146,16 @@ macro_rules! __fmi3_getter {
             let f = $func;
             // SAFETY: per the contract.
             st(unsafe {
-                with3::<M>(instance, f, |$i| {
-                    if nValues != nValueReferences {
-                        return count_error($i, f, format!(
-                            "nValues = {nValues} but nValueReferences = {nValueReferences}: every variable is a scalar"
-                        ));
-                    }
-                    match (slice(valueReferences, nValueReferences), slice_mut(values, nValues)) {
-                        (Some($vrs), Some($out)) => $body,
-                        (None, _) => null_arg($i, f, "valueReferences[]", nValueReferences),
-                        (_, None) => null_arg($i, f, "values[]", nValues),
+                with3::<M>(instance, f, |i| {
+                    match values_count(i, f, nValues, nValueReferences) {
+                        Some(refused) => refused,
+                        None => vrs_values_mut(
+                            i,
+                            f,
+                            (valueReferences, nValueReferences, "valueReferences[]"),
+                            (values, nValues, "values[]"),
+                            |$i, $vrs, $out| $body,
+                        ),
                     }
                 })
             })
@@ -185,16 +180,16 @@ macro_rules! __fmi3_setter {
             let f = $func;
             // SAFETY: per the contract.
             st(unsafe {
-                with3::<M>(instance, f, |$i| {
-                    if nValues != nValueReferences {
-                        return count_error($i, f, format!(
-                            "nValues = {nValues} but nValueReferences = {nValueReferences}: every variable is a scalar"
-                        ));
-                    }
-                    match (slice(valueReferences, nValueReferences), slice(values, nValues)) {
-                        (Some($vrs), Some($vals)) => $body,
-                        (None, _) => null_arg($i, f, "valueReferences[]", nValueReferences),
-                        (_, None) => null_arg($i, f, "values[]", nValues),
+                with3::<M>(instance, f, |i| {
+                    match values_count(i, f, nValues, nValueReferences) {
+                        Some(refused) => refused,
+                        None => vrs_values(
+                            i,
+                            f,
+                            (valueReferences, nValueReferences, "valueReferences[]"),
+                            (values, nValues, "values[]"),
+                            |$i, $vrs, $vals| $body,
+                        ),
                     }
                 })
             })
@@ -273,12 +268,13 @@ macro_rules! __fmi3_array_getter {
         ) -> fmi3Status {
             // SAFETY: per the contract.
             st(unsafe {
-                with3::<M>(instance, $func, |$i| match slice_mut(x, n) {
-                    Some($out) => match me_count($i, $func, $which, n) {
-                        Some(refused) => refused,
-                        None => $body,
-                    },
-                    None => null_arg($i, $func, $arg, n),
+                with3::<M>(instance, $func, |i| {
+                    array_out(i, $func, (x, n, $arg), |$i, $out| {
+                        match me_count($i, $func, $which, n) {
+                            Some(refused) => refused,
+                            None => $body,
+                        }
+                    })
                 })
             })
         }
@@ -318,7 +314,7 @@ unsafe fn instantiate(
     logMessage: fmi3LogMessageCallback,
     refuse_why: Option<String>,
 ) -> fmi3Instance {
-    let r = catch_unwind(AssertUnwindSafe(|| {
+    instantiate_guarded::<M>(func, || {
         let logger: Option<Box<dyn Logger>> = logMessage.map(|l| {
             Box::new(CLogger3 { logger: l, env: instanceEnvironment }) as Box<dyn Logger>
         });
@@ -326,11 +322,7 @@ unsafe fn instantiate(
         let (name, token, res) =
             unsafe { (text(instanceName), text(instantiationToken), text(resourcePath)) };
         let refuse = |logger: &Option<Box<dyn Logger>>, msg: &str| {
-            match logger {
-                Some(l) => l.log(name.as_deref().unwrap_or(""), Status::Error, "logStatusError", msg),
-                None => eprintln!("{}: {msg}", <M as Model>::INFO.model_identifier),
-            }
-            std::ptr::null_mut()
+            refuse_instance::<M>(logger, name.as_deref(), msg)
         };
         let Some(name) = name.clone().filter(|n| !n.trim().is_empty()) else {
             return refuse(&logger, &format!("{func}: instanceName is NULL or blank"));
@@ -355,15 +347,7 @@ unsafe fn instantiate(
             loggingOn,
             res,
         ));
-        Box::into_raw(inst) as fmi3Instance
-    }));
-    r.unwrap_or_else(|p| {
-        eprintln!(
-            "{}: {func}: internal error (panic): {}",
-            <M as Model>::INFO.model_identifier,
-            panic_text(p.as_ref())
-        );
-        std::ptr::null_mut()
+        into_handle(inst)
     })
 }
 
@@ -446,20 +430,13 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
     _lockPreemption: fmi3LockPreemptionCallback,
     _unlockPreemption: fmi3UnlockPreemptionCallback,
 ) -> fmi3Instance {
-    let _ = catch_unwind(AssertUnwindSafe(|| {
+    instantiate_guarded::<M>("fmi3InstantiateScheduledExecution", || {
         let msg = "fmi3InstantiateScheduledExecution: Scheduled Execution is not supported (no <ScheduledExecution> in modelDescription.xml)";
-        match logMessage {
-            Some(l) => CLogger3 { logger: l, env: instanceEnvironment }.log(
-                // SAFETY: per the contract.
-                &unsafe { text(instanceName) }.unwrap_or_default(),
-                Status::Error,
-                "logStatusError",
-                msg,
-            ),
-            None => eprintln!("{}: {msg}", <M as Model>::INFO.model_identifier),
-        }
-    }));
-    std::ptr::null_mut()
+        let logger = logMessage.map(|l| Box::new(CLogger3 { logger: l, env: instanceEnvironment }) as Box<dyn Logger>);
+        // SAFETY: per the contract.
+        let name = unsafe { text(instanceName) }.unwrap_or_default();
+        refuse_instance::<M>(&logger, Some(&name), msg)
+    })
 }
 
 /// # Safety
@@ -470,13 +447,8 @@ pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
         // The standard: a NULL instance is ignored.
         return;
     }
-    // SAFETY: created by Box::into_raw in fmi3Instantiate* and not freed yet (caller's contract).
-    let inst = unsafe { Box::from_raw(instance as *mut Instance<M>) };
-    let _ = catch_unwind(AssertUnwindSafe(move || {
-        let mut inst = inst;
-        inst.free();
-        drop(inst);
-    }));
+    // SAFETY: made by fmi3Instantiate* and not freed yet (caller's contract).
+    unsafe { free_instance::<M>(instance) }
 }
 
 /// # Safety
@@ -490,12 +462,8 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
 ) -> fmi3Status {
     // SAFETY: per the contract.
     st(unsafe {
-        with3::<M>(instance, Func::SetDebugLogging, |i| match slice(categories, nCategories) {
-            Some(cats) => {
-                let names: Vec<Option<String>> = cats.iter().map(|&s| text(s)).collect();
-                i.set_debug_logging(loggingOn, &names)
-            }
-            None => null_arg(i, Func::SetDebugLogging, "categories[]", nCategories),
+        with3::<M>(instance, Func::SetDebugLogging, |i| {
+            set_debug_logging(i, Func::SetDebugLogging, loggingOn, categories, nCategories)
         })
     })
 }
@@ -619,16 +587,7 @@ pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
     // SAFETY: per the contract.
     st(unsafe {
         with3::<M>(instance, f, |i| {
-            if nDependencies.is_null() {
-                return null_arg(i, f, "nDependencies", 1);
-            }
-            match i.number_of_dependencies(valueReference) {
-                Ok(n) => {
-                    *nDependencies = n;
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
+            write_out(i, f, nDependencies, "nDependencies", |i| i.number_of_dependencies(valueReference))
         })
     })
 }
@@ -734,16 +693,7 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     // SAFETY: per the contract.
     st(unsafe {
         with3::<M>(instance, f, |i| {
-            if size.is_null() {
-                return null_arg(i, f, "size", 1);
-            }
-            match i.serialized_size(from_handle(FMUState)) {
-                Ok(n) => {
-                    *size = n;
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
+            serialized_size_into(i, f, FMUState, size)
         })
     })
 }
@@ -760,10 +710,7 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     let f = Func::SerializeFMUstate;
     // SAFETY: per the contract.
     st(unsafe {
-        with3::<M>(instance, f, |i| match slice_mut(serializedState, size) {
-            Some(out) => i.serialize(from_handle(FMUState), out),
-            None => null_arg(i, f, "serializedState[]", size),
-        })
+        with3::<M>(instance, f, |i| serialize_fmu_state_into(i, f, FMUState, serializedState, size))
     })
 }
 
@@ -807,17 +754,13 @@ pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
     st(unsafe {
         with3::<M>(instance, f, |i| {
             if nSeed != nKnowns || nSensitivity != nUnknowns {
-                return count_error(i, f, format!(
+                return arg_error(i, f, format!(
                     "nSeed = {nSeed} must equal nKnowns = {nKnowns} and nSensitivity = {nSensitivity} nUnknowns = {nUnknowns} (scalar variables)"
                 ));
             }
-            match (slice(unknowns, nUnknowns), slice(knowns, nKnowns), slice(seed, nSeed), slice_mut(sensitivity, nSensitivity)) {
-                (Some(u), Some(k), Some(s), Some(out)) => i.get_directional_derivative(u, k, s, out),
-                (None, ..) => null_arg(i, f, "unknowns[]", nUnknowns),
-                (_, None, ..) => null_arg(i, f, "knowns[]", nKnowns),
-                (_, _, None, _) => null_arg(i, f, "seed[]", nSeed),
-                _ => null_arg(i, f, "sensitivity[]", nSensitivity),
-            }
+            derivative_arrays(i, f, (unknowns, nUnknowns, "unknowns[]"), (knowns, nKnowns, "knowns[]"),
+                (seed, nSeed, "seed[]"), (sensitivity, nSensitivity, "sensitivity[]"),
+                |i, u, k, s, out| i.get_directional_derivative(u, k, s, out))
         })
     })
 }
@@ -841,17 +784,13 @@ pub unsafe extern "C" fn fmi3GetAdjointDerivative(
     st(unsafe {
         with3::<M>(instance, f, |i| {
             if nSeed != nUnknowns || nSensitivity != nKnowns {
-                return count_error(i, f, format!(
+                return arg_error(i, f, format!(
                     "nSeed = {nSeed} must equal nUnknowns = {nUnknowns} and nSensitivity = {nSensitivity} nKnowns = {nKnowns} (scalar variables)"
                 ));
             }
-            match (slice(unknowns, nUnknowns), slice(knowns, nKnowns), slice(seed, nSeed), slice_mut(sensitivity, nSensitivity)) {
-                (Some(u), Some(k), Some(s), Some(out)) => i.get_adjoint_derivative(u, k, s, out),
-                (None, ..) => null_arg(i, f, "unknowns[]", nUnknowns),
-                (_, None, ..) => null_arg(i, f, "knowns[]", nKnowns),
-                (_, _, None, _) => null_arg(i, f, "seed[]", nSeed),
-                _ => null_arg(i, f, "sensitivity[]", nSensitivity),
-            }
+            derivative_arrays(i, f, (unknowns, nUnknowns, "unknowns[]"), (knowns, nKnowns, "knowns[]"),
+                (seed, nSeed, "seed[]"), (sensitivity, nSensitivity, "sensitivity[]"),
+                |i, u, k, s, out| i.get_adjoint_derivative(u, k, s, out))
         })
     })
 }
@@ -925,20 +864,7 @@ pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
     // SAFETY: per the contract.
     st(unsafe {
         with3::<M>(instance, f, |i| {
-            if enterEventMode.is_null() {
-                return null_arg(i, f, "enterEventMode", 1);
-            }
-            if terminateSimulation.is_null() {
-                return null_arg(i, f, "terminateSimulation", 1);
-            }
-            match i.completed_integrator_step() {
-                Ok((e, t)) => {
-                    *enterEventMode = e;
-                    *terminateSimulation = t;
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
+            completed_integrator_step(i, f, enterEventMode, terminateSimulation)
         })
     })
 }
@@ -962,12 +888,13 @@ pub unsafe extern "C" fn fmi3SetContinuousStates(
     let f = Func::SetContinuousStates;
     // SAFETY: per the contract.
     st(unsafe {
-        with3::<M>(instance, f, |i| match slice(continuousStates, nContinuousStates) {
-            Some(x) => match me_count(i, f, MeArray::States, nContinuousStates) {
-                Some(refused) => refused,
-                None => i.set_continuous_states(x),
-            },
-            None => null_arg(i, f, "continuousStates[]", nContinuousStates),
+        with3::<M>(instance, f, |i| {
+            array_in(i, f, (continuousStates, nContinuousStates, "continuousStates[]"), |i, x| {
+                match me_count(i, f, MeArray::States, nContinuousStates) {
+                    Some(refused) => refused,
+                    None => i.set_continuous_states(x),
+                }
+            })
         })
     })
 }
@@ -989,16 +916,7 @@ pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(instance: fmi3Instance, 
     // SAFETY: per the contract.
     st(unsafe {
         with3::<M>(instance, f, |i| {
-            if n.is_null() {
-                return null_arg(i, f, "nEventIndicators", 1);
-            }
-            match i.number_of(f) {
-                Ok(x) => {
-                    *n = x;
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
+            write_out(i, f, n, "nEventIndicators", |i| i.number_of(f))
         })
     })
 }
@@ -1011,16 +929,7 @@ pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(instance: fmi3Instance,
     // SAFETY: per the contract.
     st(unsafe {
         with3::<M>(instance, f, |i| {
-            if n.is_null() {
-                return null_arg(i, f, "nContinuousStates", 1);
-            }
-            match i.number_of(f) {
-                Ok(x) => {
-                    *n = x;
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
+            write_out(i, f, n, "nContinuousStates", |i| i.number_of(f))
         })
     })
 }
@@ -1055,17 +964,12 @@ pub unsafe extern "C" fn fmi3GetOutputDerivatives(
     // SAFETY: per the contract.
     st(unsafe {
         with3::<M>(instance, f, |i| {
-            if nValues != nValueReferences {
-                return count_error(i, f, format!(
-                    "nValues = {nValues} but nValueReferences = {nValueReferences}: every variable is a scalar"
-                ));
+            if let Some(refused) = values_count(i, f, nValues, nValueReferences) {
+                return refused;
             }
-            match (slice(valueReferences, nValueReferences), slice(orders, nValueReferences), slice_mut(values, nValues)) {
-                (Some(v), Some(o), Some(x)) => i.get_real_output_derivatives(v, o, x),
-                (None, ..) => null_arg(i, f, "valueReferences[]", nValueReferences),
-                (_, None, _) => null_arg(i, f, "orders[]", nValueReferences),
-                _ => null_arg(i, f, "values[]", nValues),
-            }
+            output_derivative_arrays(i, f, (valueReferences, nValueReferences, "valueReferences[]"),
+                (orders, "orders[]"), (values, nValues, "values[]"),
+                |i, v, o, x| i.get_real_output_derivatives(v, o, x))
         })
     })
 }

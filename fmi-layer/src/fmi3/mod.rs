@@ -1,6 +1,7 @@
 //! The FMI 3.0 face of the generic FMI layer (Co-Simulation and Model Exchange): the state
 //! machines as data ([`machine`]), the functions FMI 3.0 adds over the shared instance
-//! ([`instance`]), and the C ABI as the [`export_fmi3!`](crate::export_fmi3) macro ([`ffi`],
+//! ([`instance`]), and the C ABI as the [`export_fmi3!`](crate::export_fmi3) macro ([`ffi`], over
+//! the C-ABI core [`crate::ffi_core`] it shares with FMI 2.0; with it,
 //! the only `unsafe`). The model core, the validation, the FMU-state bytes and the variable
 //! table are the ones the FMI 2.0 layer uses: an instance is `fmi2::Instance<M>` made with
 //! [`FMI3`] as its standard ([`new_instance`]). This module depends on `fmi2`, never the reverse.
