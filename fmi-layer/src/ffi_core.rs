@@ -142,6 +142,24 @@ pub fn refuse_instance<M: Model>(
     std::ptr::null_mut()
 }
 
+/// The instantiation token's check (FMI 2.0 calls it the GUID): `None` when the importer's
+/// `given` is the binary's `expected`, else the refusal naming the argument `arg` and `what` the
+/// binary holds.
+pub fn token_mismatch(
+    func: &str,
+    arg: &str,
+    what: &str,
+    given: Option<&str>,
+    expected: &str,
+) -> Option<String> {
+    (given != Some(expected)).then(|| {
+        format!(
+            "{func}: {arg} {:?} does not match this binary's {what}{expected}: the modelDescription.xml and the binary are from different builds",
+            given.unwrap_or("NULL")
+        )
+    })
+}
+
 /// A new instance as the handle the importer holds.
 pub fn into_handle<M: Model>(inst: Box<Instance<M>>) -> *mut c_void {
     Box::into_raw(inst) as *mut c_void

@@ -15,7 +15,7 @@ use fmi_sys::fmi2::*;
 
 use super::instance::{Instance, Logger};
 use super::machine::{Func, Status};
-use crate::ffi_core::{array_out, c_text, guard, vrs_values, vrs_values_mut, CLog};
+use crate::ffi_core::{c_text, guard, null_arg, slice, slice_mut, CLog};
 use crate::model::Model;
 
 /// Everything the exported functions use (glob-imported by the module [`export_fmi2!`] writes).
@@ -90,7 +90,9 @@ pub const HOT_MAX_VALUES: usize = 8;
 /// instance method they call (`Instance::try_*_hot`) is allocation-free and panic-free (float
 /// arithmetic, compares, `get`/`zip`, no indexing, no unwrap; see the no-panic check in
 /// `scripts/test.sh`), and answers `false` with nothing changed for anything it does not
-/// handle. Everything else, with its messages, runs in these guarded entries.
+/// handle. Everything else, with its messages, runs in these guarded entries. They match their
+/// arrays themselves instead of through the core's argument groups (`vrs_values`, `array_out`):
+/// the same checks and messages, and it keeps their machine code as it was before the core.
 ///
 /// # Safety
 /// As the exported functions (`fmi2GetReal`).
@@ -104,14 +106,10 @@ pub unsafe fn get_real_guarded<M: Model>(
     let f = Func::GetReal;
     // SAFETY: per the contract.
     unsafe {
-        with_instance::<M>(c, f, |i| {
-            vrs_values_mut(
-                i,
-                f,
-                (vr, nvr, "vr[]"),
-                (value, nvr, "value[]"),
-                |i, v, o| i.get_real(v, o),
-            )
+        with_instance::<M>(c, f, |i| match (slice(vr, nvr), slice_mut(value, nvr)) {
+            (Some(v), Some(o)) => i.get_real(v, o),
+            (None, _) => null_arg(i, f, "vr[]", nvr),
+            (_, None) => null_arg(i, f, "value[]", nvr),
         })
     }
 }
@@ -128,14 +126,10 @@ pub unsafe fn set_real_guarded<M: Model>(
     let f = Func::SetReal;
     // SAFETY: per the contract.
     unsafe {
-        with_instance::<M>(c, f, |i| {
-            vrs_values(
-                i,
-                f,
-                (vr, nvr, "vr[]"),
-                (value, nvr, "value[]"),
-                |i, v, x| i.set_real(v, x),
-            )
+        with_instance::<M>(c, f, |i| match (slice(vr, nvr), slice(value, nvr)) {
+            (Some(v), Some(x)) => i.set_real(v, x),
+            (None, _) => null_arg(i, f, "vr[]", nvr),
+            (_, None) => null_arg(i, f, "value[]", nvr),
         })
     }
 }
@@ -171,7 +165,12 @@ pub unsafe fn me_array_guarded<M: Model>(
     body: impl FnOnce(&mut Instance<M>, &mut [f64]) -> Status,
 ) -> fmi2Status {
     // SAFETY: per the contract.
-    unsafe { with_instance::<M>(c, func, |i| array_out(i, func, (x, n, arg), body)) }
+    unsafe {
+        with_instance::<M>(c, func, |i| match slice_mut(x, n) {
+            Some(out) => body(i, out),
+            None => null_arg(i, func, arg, n),
+        })
+    }
 }
 
 #[doc(hidden)]
@@ -349,14 +348,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
             }
         };
         let expected = crate_guid::<M>();
-        if guid.as_deref() != Some(expected.as_str()) {
-            return refuse(
-                &logger,
-                &format!(
-                    "fmi2Instantiate: fmuGUID {:?} does not match this binary's GUID {expected}: the modelDescription.xml and the binary are from different builds",
-                    guid.unwrap_or_else(|| "NULL".into())
-                ),
-            );
+        let f = "fmi2Instantiate";
+        if let Some(msg) = token_mismatch(f, "fmuGUID", "GUID ", guid.as_deref(), &expected) {
+            return refuse(&logger, &msg);
         }
         let resources = res.as_deref().and_then(uri::file_uri_to_path);
         let inst = Box::new(Instance::<M>::with_guid(&name, kind, logger, loggingOn != 0, resources, expected));

@@ -70,6 +70,11 @@ pub unsafe fn with3<M: Model>(
     func: Func,
     body: impl FnOnce(&mut Instance<M>) -> Status,
 ) -> u32 {
+    // (Checked here as well as in `guard`: the machine code of the FMI 3.0 entries stays as it
+    // was before the core; the second check is dead code to the compiler.)
+    if c.is_null() {
+        return no_instance3(func);
+    }
     // SAFETY: per the contract.
     unsafe { guard::<M>(c, func, no_instance3, body) }
 }
@@ -331,14 +336,8 @@ unsafe fn instantiate(
             return refuse(&logger, &format!("{func}: {why}"));
         }
         let expected = instantiation_token::<M>();
-        if token.as_deref() != Some(expected.as_str()) {
-            return refuse(
-                &logger,
-                &format!(
-                    "{func}: instantiationToken {:?} does not match this binary's {expected}: the modelDescription.xml and the binary are from different builds",
-                    token.unwrap_or_else(|| "NULL".into())
-                ),
-            );
+        if let Some(msg) = token_mismatch(func, "instantiationToken", "", token.as_deref(), &expected) {
+            return refuse(&logger, &msg);
         }
         let inst = Box::new($crate::fmi3::new_instance::<M>(
             &name,
