@@ -22,6 +22,10 @@
 //! - FMU-state handles are valid exactly while live; restoring a state restores the data and
 //!   the state-machine state bit for bit; serialized blobs round-trip;
 //! - every logger message is a valid string with a known category, status and instance name.
+//!
+//! What the FMI 3.0 target shares (the input decoder, snapshots, the checks every call gets, the
+//! instance slots and the FMU-state functions) is in the harness library (`fuzz/src/`); this file
+//! has the FMI 2.0 signatures, state machines and checks.
 
 #![no_main]
 
@@ -29,21 +33,21 @@ use std::ffi::{c_char, c_uint, c_void, CStr, CString};
 use std::ptr::{null, null_mut};
 
 use fmi_sys::fmi2::*;
-use hydraulic_damper::fmi2::state;
-use hydraulic_damper::fmi2::{Kind, Mode};
-use hydraulic_damper::model::table::{Causality, Type, Variability};
-use hydraulic_damper::variables;
-use hydraulic_damper::{ffi, Damper, Instance};
+use hydraulic_damper_fuzz::fmu::{
+    ffi, state, variables, Causality, Instance, Kind, Mode, Type, Variability,
+};
+use hydraulic_damper_fuzz::fmu_state::{self, StateAbi, StateNames};
+use hydraulic_damper_fuzz::input::{arr, arr_mut, run, set_time_arg, step_args, Input};
+use hydraulic_damper_fuzz::oracle::{
+    self, check_log_category, log_categories, observe, Snapshot, SIZE, S_ERROR, S_FATAL, S_OK,
+    S_WARNING,
+};
+use hydraulic_damper_fuzz::slots::{self, Component, Core, Handle};
 use libfuzzer_sys::fuzz_target;
 
-type Snapshot = state::Snapshot<Damper>;
-/// The size of a serialized FMU state.
-const SIZE: usize = state::size::<Damper>();
-
-/// The FMU's log categories (the layer's and the model's), as fmi2SetDebugLogging knows them.
-fn log_categories() -> &'static [(&'static str, &'static str)] {
-    static C: std::sync::OnceLock<Vec<(&'static str, &'static str)>> = std::sync::OnceLock::new();
-    C.get_or_init(hydraulic_damper::fmi2::log_categories::<Damper>)
+fn guid() -> &'static str {
+    static G: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    G.get_or_init(hydraulic_damper_fuzz::fmu::guid)
 }
 
 // ---- the logger -----------------------------------------------------------------------------
@@ -87,11 +91,7 @@ extern "C" fn fuzz_log_sink(
     assert!(!message.is_null(), "logger message is NULL");
     // SAFETY: checked non-NULL; the FMU passes NUL-terminated strings.
     let (name, cat) = unsafe { (CStr::from_ptr(instance_name), CStr::from_ptr(category)) };
-    let cat = cat.to_str().expect("category is UTF-8");
-    assert!(
-        log_categories().iter().any(|(n, _)| *n == cat),
-        "unknown log category {cat:?}"
-    );
+    check_log_category(cat);
     if let Some(expected) = &env.name {
         // Names are passed on as given, with a NUL... no: C strings cannot hold NUL; invalid
         // UTF-8 is replaced (to_string_lossy), so compare only valid UTF-8 names.
@@ -105,71 +105,7 @@ extern "C" fn fuzz_log_sink(
     }
 }
 
-/// FUZZ_TRACE=1 prints each decoded op and call (for reading a reproducer).
-fn trace() -> bool {
-    static T: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *T.get_or_init(|| std::env::var_os("FUZZ_TRACE").is_some())
-}
-
-// ---- the input decoder ----------------------------------------------------------------------
-
-struct Input<'a> {
-    data: &'a [u8],
-    pos: usize,
-}
-
-const REALS: &[f64] = &[
-    0.0,
-    -0.0,
-    1.0,
-    -1.0,
-    0.5,
-    1e-3,
-    -1e-3,
-    0.01,
-    0.05,
-    -0.05,
-    0.3,
-    -0.3,
-    2.0,
-    10.0,
-    -10.0,
-    1e3,
-    1e6,
-    1e20,
-    1e154,
-    1e300,
-    -1e300,
-    f64::MAX,
-    f64::MIN,
-    f64::MIN_POSITIVE,
-    5e-324,
-    -5e-324,
-    1e-310,
-    f64::NAN,
-    -f64::NAN,
-    f64::INFINITY,
-    f64::NEG_INFINITY,
-    -0.6,
-    -0.6047,
-    -0.60479,
-    0.7,
-    797.18,
-    1.4,
-    16000.0,
-    240.0,
-    1.86e-3,
-    2.513e-3,
-    3.1416e-4,
-    3.1416e-6,
-    1.9e-4,
-    13.7e5,
-    1.5,
-    0.001,
-    1e-9,
-    100.0,
-    -100.0,
-];
+// ---- the value references drawn (a byte below VRS.len() * 5 draws one of these) ------------
 
 const VRS: &[u32] = &[
     1,
@@ -229,93 +165,6 @@ const VRS: &[u32] = &[
     211,
     212,
 ];
-
-impl Input<'_> {
-    fn more(&self) -> bool {
-        self.pos < self.data.len()
-    }
-    fn u8(&mut self) -> u8 {
-        let b = self.data.get(self.pos).copied().unwrap_or(0);
-        self.pos += 1;
-        b
-    }
-    fn bytes<const N: usize>(&mut self) -> [u8; N] {
-        let mut b = [0u8; N];
-        for x in &mut b {
-            *x = self.u8();
-        }
-        b
-    }
-    fn u32(&mut self) -> u32 {
-        u32::from_le_bytes(self.bytes())
-    }
-    fn i32(&mut self) -> i32 {
-        match self.u8() {
-            0 => 0,
-            1 => 1,
-            2 => 2,
-            3 => -1,
-            4 => i32::MAX,
-            5 => i32::MIN,
-            6 => 3,
-            7 => 10,
-            _ => i32::from_le_bytes(self.bytes()),
-        }
-    }
-    fn f64(&mut self) -> f64 {
-        let s = usize::from(self.u8());
-        if s < REALS.len() {
-            REALS[s]
-        } else if s < 0xF0 {
-            // Small numbers of both signs and a spread of magnitudes.
-            let m = f64::from(self.u8() as i8);
-            m * 10f64.powi(i32::from(self.u8() as i8 % 16))
-        } else {
-            f64::from_bits(u64::from_le_bytes(self.bytes()))
-        }
-    }
-    fn vr(&mut self) -> u32 {
-        let s = usize::from(self.u8());
-        if s < VRS.len() * 5 {
-            VRS[s % VRS.len()]
-        } else {
-            self.u32()
-        }
-    }
-    /// 0..=4 elements.
-    fn len(&mut self) -> usize {
-        usize::from(self.u8() % 5)
-    }
-    /// A string of up to 24 bytes from the input (stops at NUL).
-    fn text(&mut self) -> CString {
-        let n = usize::from(self.u8() % 25);
-        let mut v = Vec::with_capacity(n);
-        for _ in 0..n {
-            let b = self.u8();
-            if b == 0 {
-                break;
-            }
-            v.push(b);
-        }
-        CString::new(v).unwrap()
-    }
-}
-
-/// A pointer for an array: usually to the data, sometimes NULL (also with n > 0).
-fn arr<T>(v: &[T], null_it: bool) -> *const T {
-    if null_it {
-        null()
-    } else {
-        v.as_ptr()
-    }
-}
-fn arr_mut<T>(v: &mut [T], null_it: bool) -> *mut T {
-    if null_it {
-        null_mut()
-    } else {
-        v.as_mut_ptr()
-    }
-}
 
 // ---- the oracle: FMI 2.0 CS and ME state machines --------------------------------------------
 
@@ -516,53 +365,6 @@ fn model_finite(i: &Instance) -> bool {
         && (-1..=1).contains(&m.reported_valve)
 }
 
-fn guid() -> &'static str {
-    static G: std::sync::OnceLock<String> = std::sync::OnceLock::new();
-    G.get_or_init(hydraulic_damper::guid)
-}
-
-fn snap_bytes(s: &Snapshot) -> Vec<u8> {
-    state::encode(s, guid())
-}
-
-fn snapshot(i: &Instance) -> Snapshot {
-    Snapshot {
-        kind: i.kind(),
-        mode: i.mode(),
-        time: i.time(),
-        stop_time: i.stop_time(),
-        model: *i.model(),
-    }
-}
-
-fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf29ce484222325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x100000001b3);
-    }
-    h
-}
-
-// ---- the harness ------------------------------------------------------------------------------
-
-struct Slot {
-    c: fmi2Component,
-    env: Box<Env>,
-    callbacks: Box<fmi2CallbackFunctions>,
-    /// The interface of the live instance.
-    kind: Kind,
-    /// Live FMU-state handles of this instance with the snapshot each holds.
-    states: Vec<(usize, Snapshot)>,
-}
-
-struct Harness {
-    slots: [Slot; 2],
-    blobs: Vec<Vec<u8>>,
-    /// Set when a known bug listed in FUZZ_KNOWN_BUGS was hit: the rest of the input is skipped.
-    stop: bool,
-}
-
 /// Bugs found by this fuzzer and reported (reproducers in fuzz/regressions/call_sequence/).
 #[derive(Clone, Copy, Debug)]
 enum KnownBug {
@@ -612,58 +414,44 @@ fn known_bug(b: KnownBug) -> bool {
     ignore
 }
 
-const S_OK: fmi2Status = 0;
-const S_WARNING: fmi2Status = 1;
-const S_DISCARD: fmi2Status = 2;
-const S_ERROR: fmi2Status = 3;
-const S_FATAL: fmi2Status = 4;
+// ---- the harness ------------------------------------------------------------------------------
 
-impl Slot {
-    fn new() -> Slot {
-        let mut env = Box::new(Env {
-            name: None,
-            messages: 0,
-        });
-        let callbacks = Box::new(fmi2CallbackFunctions {
-            logger: Some(fuzz_logger),
-            allocateMemory: Some(calloc),
-            freeMemory: Some(free),
-            stepFinished: None,
-            componentEnvironment: &mut *env as *mut Env as *mut c_void,
-        });
-        Slot {
-            c: null_mut(),
-            env,
-            callbacks,
-            kind: Kind::CoSimulation,
-            states: Vec::new(),
-        }
-    }
-    fn inst(&self) -> &Instance {
-        assert!(!self.c.is_null());
-        // SAFETY: a live component is a Box<Instance> (see fmi2Instantiate in fmi2/ffi.rs); no
-        // call on it is in progress while the harness looks.
-        unsafe { &*(self.c as *const Instance) }
-    }
-    fn live(&self, h: usize) -> bool {
-        h != 0 && self.states.iter().any(|(x, _)| *x == h)
-    }
-    fn snapshot_of(&self, h: usize) -> Option<Snapshot> {
-        self.states.iter().find(|(x, _)| *x == h).map(|(_, s)| *s)
-    }
+struct Harness {
+    core: Core<Env>,
+    /// The callbacks of each slot's instance (their environment is the slot's Env).
+    callbacks: [Box<fmi2CallbackFunctions>; 2],
+    /// Set when a known bug listed in FUZZ_KNOWN_BUGS was hit: the rest of the input is skipped.
+    stop: bool,
 }
 
 impl Harness {
     fn new() -> Harness {
+        let mut core = Core::new(
+            || Env {
+                name: None,
+                messages: 0,
+            },
+            ffi::fmi2FreeInstance,
+        );
+        let mut callbacks = |s: usize| {
+            Box::new(fmi2CallbackFunctions {
+                logger: Some(fuzz_logger),
+                allocateMemory: Some(calloc),
+                freeMemory: Some(free),
+                stepFinished: None,
+                componentEnvironment: core.slots[s].env_ptr(),
+            })
+        };
+        let callbacks = [callbacks(0), callbacks(1)];
         Harness {
-            slots: [Slot::new(), Slot::new()],
-            blobs: Vec::new(),
+            core,
+            callbacks,
             stop: false,
         }
     }
 
     fn instantiate(&mut self, s: usize, inp: &mut Input) {
-        self.free_instance(s);
+        self.core.free_instance(s);
         let guid = guid();
         let v = inp.u8();
         let name: Option<CString> = match v % 16 {
@@ -699,13 +487,14 @@ impl Harness {
             _ => Some(CString::new("").unwrap()),
         };
         let cb = inp.u8();
-        let slot = &mut self.slots[s];
+        let slot = &mut self.core.slots[s];
+        let callbacks = &mut self.callbacks[s];
         slot.env.name = name.as_ref().map(|n| n.as_bytes().to_vec());
-        slot.callbacks.logger = if cb % 8 == 1 { None } else { Some(fuzz_logger) };
+        callbacks.logger = if cb % 8 == 1 { None } else { Some(fuzz_logger) };
         let functions: *const fmi2CallbackFunctions = if cb.is_multiple_of(8) && cb != 0 {
             null()
         } else {
-            &*slot.callbacks
+            &**callbacks
         };
         let p = |x: &Option<CString>| x.as_ref().map_or(null(), |x| x.as_ptr());
         // SAFETY: strings NULL or NUL-terminated, functions NULL or valid.
@@ -748,12 +537,13 @@ impl Harness {
 
     /// A valid instance with the logger (used when an op finds the slot empty), of `kind`.
     fn ensure(&mut self, s: usize, kind: Kind) {
-        if self.slots[s].c.is_null() {
+        if self.core.slots[s].c.is_null() {
             let guid = CString::new(guid()).unwrap();
             let name = CString::new(format!("damper{s}")).unwrap();
-            let slot = &mut self.slots[s];
+            let slot = &mut self.core.slots[s];
+            let callbacks = &mut self.callbacks[s];
             slot.env.name = Some(name.as_bytes().to_vec());
-            slot.callbacks.logger = Some(fuzz_logger);
+            callbacks.logger = Some(fuzz_logger);
             // SAFETY: valid arguments.
             slot.c = unsafe {
                 ffi::fmi2Instantiate(
@@ -761,23 +551,13 @@ impl Harness {
                     kind as fmi2Type,
                     guid.as_ptr(),
                     null(),
-                    &*slot.callbacks,
+                    &**callbacks,
                     0,
                     0,
                 )
             };
             assert!(!slot.c.is_null());
             slot.kind = kind;
-            slot.states.clear();
-        }
-    }
-
-    fn free_instance(&mut self, s: usize) {
-        let slot = &mut self.slots[s];
-        if !slot.c.is_null() {
-            // SAFETY: live component, not used afterwards.
-            unsafe { ffi::fmi2FreeInstance(slot.c) };
-            slot.c = null_mut();
             slot.states.clear();
         }
     }
@@ -792,21 +572,10 @@ impl Harness {
         next_ok: Option<Mode>,
         body: impl FnOnce(fmi2Component) -> fmi2Status,
     ) -> (fmi2Status, Mode, Snapshot) {
-        let c = self.slots[s].c;
-        let kind = self.slots[s].kind;
-        let (snap0, key0) = {
-            let i = self.slots[s].inst();
-            (snapshot(i), key(i))
-        };
-        let mode0 = snap0.mode;
-        let st = body(c);
-        let (mode1, key1, finite1, snap1) = {
-            let i = self.slots[s].inst();
-            (i.mode(), key(i), model_finite(i), snapshot(i))
-        };
-        if trace() {
-            eprintln!("  slot {s} ({kind:?}): {f:?} in {mode0:?} -> status {st}, now {mode1:?}");
-        }
+        let kind = self.core.slots[s].kind;
+        let o = observe(&self.core.slots[s], s, f, key, body);
+        let (st, mode0, mode1) = (o.st, o.mode0, o.mode1);
+        let i = self.core.slots[s].inst();
         assert!(
             st <= S_FATAL,
             "{f:?}: status {st} is not a valid fmi2Status here"
@@ -815,18 +584,8 @@ impl Harness {
             st, S_FATAL,
             "{f:?}: fmi2Fatal in a build without panic-probe (a panic was caught)"
         );
-        // The hot paths' byte follows the mode, the log mask and the stop time.
-        assert!(
-            self.slots[s].inst().hot_is_current(),
-            "{f:?} (status {st}) left the hot-path byte stale"
-        );
         let ok_here = allowed(f, kind, mode0);
-        if !ok_here {
-            assert_eq!(
-                st, S_ERROR,
-                "{f:?} on a {kind:?} instance in state {mode0:?} must be refused with fmi2Error"
-            );
-        }
+        oracle::check_refused("fmi2", f, kind, &o, ok_here);
         // Without panic-probe nothing may put an instance into the Fatal state.
         if mode1 == Mode::Fatal && mode0 != Mode::Fatal {
             if f == F::FmuState && known_bug(KnownBug::FatalState) {
@@ -835,13 +594,10 @@ impl Harness {
                 panic!("{f:?} (status {st}) put the instance into the Fatal state");
             }
         }
-        // A Model Exchange instance is never in a Co-Simulation state and vice versa.
-        assert!(
-            mode1.belongs_to(kind),
-            "{f:?}: a {kind:?} instance is in state {mode1:?}"
-        );
+        // The hot-path byte is current; the instance is in a state of its interface.
+        oracle::check_consistent(f, kind, i, &o);
         // The model never holds a non-finite number (everything is validated on the way in).
-        if !finite1 {
+        if !model_finite(i) {
             let class = match f {
                 F::DoStep => Some(KnownBug::StepOverflow),
                 F::FmuState => Some(KnownBug::NonFiniteState),
@@ -852,124 +608,58 @@ impl Harness {
             } else {
                 panic!(
                     "{f:?} (status {st}) left a non-finite value in the model: {:?}",
-                    snap1
+                    o.snap1
                 );
             }
         }
-        // Model Exchange after initialization: the valve is a discrete state and changes only
-        // at an event update (or when a state is restored or the instance reset).
-        if !snap0.model.tracking
-            && !snap1.model.tracking
-            && !matches!(f, F::NewDiscreteStates | F::FmuState | F::Reset)
-        {
+        oracle::check_valve_discrete(
+            f,
+            &o,
+            matches!(f, F::NewDiscreteStates | F::FmuState | F::Reset),
+        );
+        if st == S_ERROR {
+            let want = if mode0 == Mode::Fatal {
+                Mode::Fatal
+            } else {
+                Mode::Error
+            };
             assert_eq!(
-                snap0.model.valve, snap1.model.valve,
-                "{f:?} (status {st}) changed the discrete state valve outside an event update"
+                mode1, want,
+                "{f:?}: fmi2Error in {mode0:?} must lead to {want:?}"
             );
+            let (key0, key1) = (&o.key0, &o.key1);
+            if key0 != key1
+                && f == F::GetX
+                && key0.len() == key1.len()
+                && key0.iter().zip(key1).filter(|(a, b)| a != b).count() == 1
+                && key0[REPORTED_VALVE_AT] != key1[REPORTED_VALVE_AT]
+                && known_bug(KnownBug::FailedGetReportsEvent)
+            {
+                self.stop = true;
+            } else {
+                assert_eq!(key0, key1, "{f:?}: a failed call changed the model data");
+            }
+        } else {
+            oracle::check_discard_or_success("fmi2", f, &o, ok_here, next_ok, f == F::FmuState);
         }
-        match st {
-            S_ERROR => {
-                let want = if mode0 == Mode::Fatal {
-                    Mode::Fatal
-                } else {
-                    Mode::Error
-                };
-                assert_eq!(
-                    mode1, want,
-                    "{f:?}: fmi2Error in {mode0:?} must lead to {want:?}"
-                );
-                if key0 != key1
-                    && f == F::GetX
-                    && key0.len() == key1.len()
-                    && key0.iter().zip(&key1).filter(|(a, b)| a != b).count() == 1
-                    && key0[REPORTED_VALVE_AT] != key1[REPORTED_VALVE_AT]
-                    && known_bug(KnownBug::FailedGetReportsEvent)
-                {
-                    self.stop = true;
-                } else {
-                    assert_eq!(key0, key1, "{f:?}: a failed call changed the model data");
-                }
-            }
-            S_DISCARD => {
-                assert_eq!(mode1, mode0, "{f:?}: fmi2Discard changed the state");
-                assert_eq!(key0, key1, "{f:?}: fmi2Discard changed data");
-            }
-            _ => {
-                assert!(ok_here);
-                if let Some(m) = next_ok {
-                    assert_eq!(mode1, m, "{f:?}: wrong state after success from {mode0:?}");
-                } else if f != F::FmuState {
-                    assert_eq!(mode1, mode0, "{f:?}: success changed the state");
-                }
-            }
-        }
-        (st, mode0, snap0)
-    }
-
-    /// A handle, and whether to pass it the other way round from the standard (bit 7 of the
-    /// handle byte): the handle itself instead of a pointer to the variable holding it to
-    /// fmi2GetFMUstate, fmi2FreeFMUstate and fmi2DeSerializeFMUstate, as the Reference FMUs'
-    /// fmusim does; a pointer to that variable instead of the handle to fmi2SetFMUstate,
-    /// fmi2SerializeFMUstate and fmi2SerializedFMUstateSize. Only for a live handle of either
-    /// instance, which is the address of the FMU's own cell holding that handle (valid memory;
-    /// any other number is no pointer).
-    fn handle(&mut self, s: usize, inp: &mut Input) -> (fmi2FMUstate, bool) {
-        let b = inp.u8();
-        let st = &self.slots[s].states;
-        let other = &self.slots[1 - s].states;
-        let h = match b % 8 {
-            0 => 0,
-            1 => 16 * usize::from(inp.u8() % 8),
-            2 => usize::from(inp.u8()),
-            3 if !other.is_empty() => other[usize::from(inp.u8()) % other.len()].0,
-            4 => inp.u32() as usize,
-            _ if !st.is_empty() => st[usize::from(inp.u8()) % st.len()].0,
-            _ => 16,
-        };
-        let live_anywhere = self.slots.iter().any(|x| x.live(h));
-        (h as fmi2FMUstate, b & 0x80 != 0 && live_anywhere)
+        (st, mode0, o.snap0)
     }
 
     fn step(&mut self, inp: &mut Input) {
-        let b = inp.u8();
-        let op = b % 32;
-        let s = usize::from((b >> 5) & 1);
-        if trace() {
-            eprintln!("op {op} on slot {s} (input offset {})", inp.pos - 1);
-        }
+        let (op, s, kind) = slots::op(inp);
         match op {
             0 => return self.instantiate(s, inp),
-            1 => return self.free_instance(s),
+            1 => return self.core.free_instance(s),
             22 => return self.tamper(inp),
             29 => return self.null_component(inp),
             // Bit 6 of the op byte: the interface of an instance made on demand.
-            _ => self.ensure(
-                s,
-                if b & 0x40 != 0 {
-                    Kind::ModelExchange
-                } else {
-                    Kind::CoSimulation
-                },
-            ),
+            _ => self.ensure(s, kind),
         }
         match op {
             2 => {
                 let on = inp.u8();
                 let n = inp.len();
-                let names: Vec<Option<CString>> = (0..n)
-                    .map(|_| match inp.u8() % 10 {
-                        0 => None,
-                        1 => Some(CString::new("logAll").unwrap()),
-                        2 => Some(inp.text()),
-                        3 => Some(CString::new("%s%n").unwrap()),
-                        k => Some(
-                            CString::new(
-                                log_categories()[usize::from(k) % (log_categories().len() - 1)].0,
-                            )
-                            .unwrap(),
-                        ),
-                    })
-                    .collect();
+                let names = oracle::debug_categories(inp, n, "%s%n", log_categories().len() - 1);
                 let ptrs: Vec<fmi2String> = names
                     .iter()
                     .map(|x| x.as_ref().map_or(null(), |x| x.as_ptr()))
@@ -993,10 +683,7 @@ impl Harness {
                     )
                 });
                 if st == S_OK {
-                    let i = self.slots[s].inst();
-                    assert_eq!(i.time().to_bits(), start.to_bits());
-                    assert!(start.is_finite());
-                    assert_eq!(i.stop_time().is_some(), flags & 2 != 0);
+                    oracle::check_setup(self.core.slots[s].inst(), start, flags & 2 != 0);
                 }
             }
             4 => {
@@ -1018,25 +705,13 @@ impl Harness {
                     ffi::fmi2Reset(c)
                 });
                 if st == S_OK {
-                    let i = self.slots[s].inst();
-                    let start = Snapshot {
-                        kind: i.kind(),
-                        mode: Mode::Instantiated,
-                        time: 0.0,
-                        stop_time: None,
-                        model: Damper::default(),
-                    };
-                    assert_eq!(
-                        snap_bytes(&snapshot(i)),
-                        snap_bytes(&start),
-                        "fmi2Reset: not the start values"
-                    );
+                    oracle::check_reset("fmi2Reset", self.core.slots[s].inst(), guid());
                 }
             }
             8 => self.get_real(s, inp),
             9 => {
                 let (n, np) = (inp.len(), inp.u8());
-                let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+                let vrs = inp.vrs(n);
                 let mut out = vec![i32::MIN + 7; n];
                 let (st, _, _) = self.call(s, F::GetX, None, |c| unsafe {
                     ffi::fmi2GetInteger(c, arr(&vrs, np == 1), n, arr_mut(&mut out, np == 2))
@@ -1045,7 +720,7 @@ impl Harness {
                     assert_eq!(st, S_ERROR, "fmi2GetInteger with a NULL array");
                 }
                 if st == S_OK {
-                    let m = *self.slots[s].inst().model();
+                    let m = *self.core.slots[s].inst().model();
                     for (&vr, &x) in vrs.iter().zip(&out) {
                         match vr {
                             110 => assert_eq!(x, m.params.n),
@@ -1061,7 +736,7 @@ impl Harness {
             }
             10 => {
                 let (n, np) = (inp.len(), inp.u8());
-                let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+                let vrs = inp.vrs(n);
                 let mut out = vec![-5; n];
                 let (st, _, _) = self.call(s, F::GetX, None, |c| unsafe {
                     ffi::fmi2GetBoolean(c, arr(&vrs, np == 1), n, arr_mut(&mut out, np == 2))
@@ -1070,7 +745,7 @@ impl Harness {
                     assert_eq!(st, S_ERROR);
                 }
                 if st == S_OK {
-                    let p = self.slots[s].inst().model().params;
+                    let p = self.core.slots[s].inst().model().params;
                     for (&vr, &x) in vrs.iter().zip(&out) {
                         let want = match vr {
                             111 => p.relief,
@@ -1083,7 +758,7 @@ impl Harness {
             }
             11 => {
                 let (n, np) = (inp.len(), inp.u8());
-                let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+                let vrs = inp.vrs(n);
                 let mut out: Vec<fmi2String> = vec![null(); n];
                 let (st, _, _) = self.call(s, F::GetX, None, |c| unsafe {
                     ffi::fmi2GetString(c, arr(&vrs, np == 1), n, arr_mut(&mut out, np == 2))
@@ -1095,7 +770,7 @@ impl Harness {
             12 => self.set_real(s, inp),
             13 => {
                 let (n, np) = (inp.len(), inp.u8());
-                let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+                let vrs = inp.vrs(n);
                 let vals: Vec<i32> = (0..n).map(|_| inp.i32()).collect();
                 let (st, _, _) = self.call(s, F::SetOther, None, |c| unsafe {
                     ffi::fmi2SetInteger(c, arr(&vrs, np == 1), n, arr(&vals, np == 2))
@@ -1104,7 +779,7 @@ impl Harness {
                     assert_eq!(st, S_ERROR);
                 }
                 if st == S_OK {
-                    let p = self.slots[s].inst().model().params;
+                    let p = self.core.slots[s].inst().model().params;
                     for (k, (&vr, &x)) in vrs.iter().zip(&vals).enumerate() {
                         if vrs[k + 1..].contains(&vr) {
                             continue; // the last value of a value reference counts
@@ -1125,7 +800,7 @@ impl Harness {
             }
             14 => {
                 let (n, np) = (inp.len(), inp.u8());
-                let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+                let vrs = inp.vrs(n);
                 let vals: Vec<i32> = (0..n).map(|_| inp.i32()).collect();
                 let (st, _, _) = self.call(s, F::SetOther, None, |c| unsafe {
                     ffi::fmi2SetBoolean(c, arr(&vrs, np == 1), n, arr(&vals, np == 2))
@@ -1134,7 +809,7 @@ impl Harness {
                     assert_eq!(st, S_ERROR);
                 }
                 if st == S_OK {
-                    let p = self.slots[s].inst().model().params;
+                    let p = self.core.slots[s].inst().model().params;
                     for (k, (&vr, &x)) in vrs.iter().zip(&vals).enumerate() {
                         if vrs[k + 1..].contains(&vr) {
                             continue; // the last value of a value reference counts
@@ -1150,7 +825,7 @@ impl Harness {
             }
             15 => {
                 let (n, np) = (inp.len(), inp.u8());
-                let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+                let vrs = inp.vrs(n);
                 let strs: Vec<CString> = (0..n).map(|_| inp.text()).collect();
                 let ptrs: Vec<fmi2String> = strs
                     .iter()
@@ -1170,164 +845,16 @@ impl Harness {
                     assert_eq!(st, S_ERROR, "there are no String variables");
                 }
             }
-            16 => self.get_fmu_state(s, inp),
-            17 => {
-                let (mut var, swap) = self.handle(s, inp);
-                // The confusion: a pointer to the variable instead of the handle (refused).
-                let h = if swap {
-                    &mut var as *mut fmi2FMUstate as fmi2FMUstate
-                } else {
-                    var
-                };
-                let hv = h as usize;
-                let live = self.slots[s].live(hv);
-                let expect = self.slots[s].snapshot_of(hv);
-                let mode0 = self.slots[s].inst().mode();
-                let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-                    ffi::fmi2SetFMUstate(c, h)
-                });
-                if mode0 != Mode::Fatal {
-                    assert_eq!(
-                        st == S_OK,
-                        live,
-                        "fmi2SetFMUstate({hv:#x}): live = {live}, status {st}"
-                    );
-                }
-                if st == S_OK {
-                    let now = snapshot(self.slots[s].inst());
-                    let e = expect.expect("live");
-                    assert_eq!(
-                        snap_bytes(&now),
-                        snap_bytes(&e),
-                        "fmi2SetFMUstate: not restored exactly"
-                    );
-                }
-            }
-            18 => {
-                let (mut h, by_value) = self.handle(s, inp);
-                let null_ptr = inp.u8().is_multiple_of(8);
-                let hv = h as usize;
-                let live = self.slots[s].live(hv);
-                let p: *mut fmi2FMUstate = if null_ptr {
-                    null_mut()
-                } else if by_value {
-                    h as *mut fmi2FMUstate
-                } else {
-                    &mut h
-                };
-                let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-                    ffi::fmi2FreeFMUstate(c, p)
-                });
-                if null_ptr || hv == 0 {
-                    assert_eq!(st, S_OK, "fmi2FreeFMUstate of NULL is a no-op");
-                } else {
-                    assert_eq!(
-                        st == S_OK,
-                        live,
-                        "fmi2FreeFMUstate({hv:#x}): live = {live}, status {st}"
-                    );
-                    if st == S_OK {
-                        if by_value {
-                            assert_eq!(h as usize, hv, "the importer's copy is not written");
-                        } else {
-                            assert!(h.is_null(), "fmi2FreeFMUstate must set the handle to NULL");
-                        }
-                        self.slots[s].states.retain(|(x, _)| *x != hv);
-                    }
-                }
-            }
-            19 => {
-                let (mut var, swap) = self.handle(s, inp);
-                let h = if swap {
-                    &mut var as *mut fmi2FMUstate as fmi2FMUstate
-                } else {
-                    var
-                };
-                let null_ptr = inp.u8().is_multiple_of(8);
-                let live = self.slots[s].live(h as usize);
-                let mut size = 12345usize;
-                let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-                    ffi::fmi2SerializedFMUstateSize(
-                        c,
-                        h,
-                        if null_ptr { null_mut() } else { &mut size },
-                    )
-                });
-                assert_eq!(
-                    st == S_OK,
-                    live && !null_ptr,
-                    "fmi2SerializedFMUstateSize status {st}"
-                );
-                if st == S_OK {
-                    assert_eq!(size, SIZE);
-                } else {
-                    assert_eq!(
-                        size, 12345,
-                        "a refused fmi2SerializedFMUstateSize wrote the size"
-                    );
-                }
-            }
-            20 => {
-                let (mut var, swap) = self.handle(s, inp);
-                let h = if swap {
-                    &mut var as *mut fmi2FMUstate as fmi2FMUstate
-                } else {
-                    var
-                };
-                let hv = h as usize;
-                let live = self.slots[s].live(hv);
-                let z = inp.u8();
-                let n = match z % 8 {
-                    0 => 0,
-                    1 => SIZE - 1,
-                    2 => SIZE + 7,
-                    3 => usize::from(inp.u8()),
-                    _ => SIZE,
-                };
-                let null_buf = z & 0x80 != 0;
-                let mut buf = vec![0x5Au8; n];
-                let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-                    ffi::fmi2SerializeFMUstate(
-                        c,
-                        h,
-                        arr_mut(&mut buf, null_buf) as *mut fmi2Byte,
-                        n,
-                    )
-                });
-                let fits = n >= SIZE && !null_buf;
-                assert_eq!(
-                    st == S_OK,
-                    live && fits,
-                    "fmi2SerializeFMUstate status {st}"
-                );
-                if st == S_OK {
-                    let e = self.slots[s].snapshot_of(hv).unwrap();
-                    assert_eq!(&buf[..SIZE], &snap_bytes(&e)[..], "serialized bytes");
-                    assert!(
-                        buf[SIZE..].iter().all(|&b| b == 0x5A),
-                        "wrote past the state"
-                    );
-                    if let Err(e) = self.slots[s].inst().decode_state(&buf[..SIZE]) {
-                        if known_bug(KnownBug::UndeserializableState) {
-                            self.stop = true;
-                            return;
-                        }
-                        panic!(
-                            "fmi2SerializeFMUstate wrote a state that does not deserialize: {e}"
-                        );
-                    }
-                    buf.truncate(SIZE);
-                    if self.blobs.len() >= 6 {
-                        self.blobs.remove(0);
-                    }
-                    self.blobs.push(buf);
-                }
-            }
-            21 => self.deserialize(s, inp),
+            16 => fmu_state::get(self, s, inp),
+            17 => fmu_state::set(self, s, inp),
+            18 => fmu_state::free(self, s, inp),
+            19 => fmu_state::size(self, s, inp),
+            20 => fmu_state::serialize(self, s, inp),
+            21 => fmu_state::deserialize(self, s, inp),
             23 => self.directional(s, inp),
             24 => {
                 let (n, np) = (inp.len(), inp.u8());
-                let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+                let vrs = inp.vrs(n);
                 let ord: Vec<i32> = (0..n).map(|_| inp.i32()).collect();
                 let vals: Vec<f64> = (0..n).map(|_| inp.f64()).collect();
                 let (st, _, _) = self.call(s, F::SetInDer, None, |c| unsafe {
@@ -1343,7 +870,7 @@ impl Harness {
                     assert_eq!(st, S_ERROR);
                 }
                 if st == S_OK {
-                    let m = *self.slots[s].inst().model();
+                    let m = *self.core.slots[s].inst().model();
                     for ((&vr, &o), &x) in vrs.iter().zip(&ord).zip(&vals) {
                         assert!(vr == 1 || vr == 2, "input derivative accepted for vr {vr}");
                         assert!(o == 1 || o == 2, "order {o} accepted");
@@ -1365,7 +892,7 @@ impl Harness {
             }
             25 => {
                 let (n, np) = (inp.len(), inp.u8());
-                let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+                let vrs = inp.vrs(n);
                 let ord: Vec<i32> = (0..n).map(|_| inp.i32()).collect();
                 let mut out = vec![f64::NAN; n];
                 let (st, _, _) = self.call(s, F::GetOutDer, None, |c| unsafe {
@@ -1394,33 +921,16 @@ impl Harness {
                 }
             }
             26 => {
-                let sel = inp.u8();
-                let time = self.slots[s].inst().time();
-                let t = if sel.is_multiple_of(4) {
-                    inp.f64()
-                } else {
-                    time
-                };
-                let h = inp.f64();
+                let time = self.core.slots[s].inst().time();
+                let (sel, t, h) = step_args(inp, time);
                 let (st, _, m0) = self.call(s, F::DoStep, None, |c| unsafe {
                     ffi::fmi2DoStep(c, t, h, fmi2Boolean::from(sel & 0x40 != 0))
                 });
                 if st == S_OK {
-                    let i = self.slots[s].inst();
+                    let i = self.core.slots[s].inst();
                     let m = *i.model();
-                    assert_eq!(
-                        i.time().to_bits(),
-                        (t + h).to_bits(),
-                        "time after fmi2DoStep"
-                    );
                     assert!(m.energy.is_finite(), "energy {}", m.energy);
-                    assert!(
-                        m.energy >= m0.model.energy,
-                        "dissipated energy decreased: {} -> {} over a step of {h} s",
-                        m0.model.energy,
-                        m.energy
-                    );
-                    assert!(h >= 0.0 && h.is_finite() && t.is_finite());
+                    oracle::check_step("fmi2DoStep", i, t, h, m0.model.energy);
                 }
             }
             27 => self.me_call(s, inp),
@@ -1442,7 +952,7 @@ impl Harness {
                 );
                 self.exit_init(s);
                 // Model Exchange: the event iteration and Continuous-Time Mode (bit 1).
-                if flags & 2 != 0 && self.slots[s].kind == Kind::ModelExchange {
+                if flags & 2 != 0 && self.core.slots[s].kind == Kind::ModelExchange {
                     self.new_discrete_states(s, false);
                     self.call(
                         s,
@@ -1463,7 +973,7 @@ impl Harness {
 
     fn get_real(&mut self, s: usize, inp: &mut Input) {
         let (n, np) = (inp.len(), inp.u8());
-        let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+        let vrs = inp.vrs(n);
         let mut out = vec![-7.25e100; n];
         let (st, _, _) = self.call(s, F::GetX, None, |c| unsafe {
             ffi::fmi2GetReal(c, arr(&vrs, np == 1), n, arr_mut(&mut out, np == 2))
@@ -1472,7 +982,7 @@ impl Harness {
             assert_eq!(st, S_ERROR);
         }
         if st == S_OK {
-            let m = *self.slots[s].inst().model();
+            let m = *self.core.slots[s].inst().model();
             for (&vr, &x) in vrs.iter().zip(&out) {
                 let v = variables::lookup(vr).expect("fmi2GetReal OK for an unknown vr");
                 assert_eq!(
@@ -1499,7 +1009,7 @@ impl Harness {
 
     fn set_real(&mut self, s: usize, inp: &mut Input) {
         let (n, np) = (inp.len(), inp.u8());
-        let vrs: Vec<u32> = (0..n).map(|_| inp.vr()).collect();
+        let vrs = inp.vrs(n);
         let vals: Vec<f64> = (0..n).map(|_| inp.f64()).collect();
         self.set_real_checked(s, &vrs, &vals, np);
     }
@@ -1513,7 +1023,7 @@ impl Harness {
             assert_eq!(st, S_ERROR);
         }
         if st == S_OK {
-            let m = *self.slots[s].inst().model();
+            let m = *self.core.slots[s].inst().model();
             for (k, (&vr, &x)) in vrs.iter().zip(vals).enumerate() {
                 let v = variables::lookup(vr).expect("fmi2SetReal OK for an unknown vr");
                 assert_eq!(v.ty, Type::Real);
@@ -1591,154 +1101,12 @@ impl Harness {
         }
     }
 
-    fn get_fmu_state(&mut self, s: usize, inp: &mut Input) {
-        let b = inp.u8();
-        let null_ptr = b.is_multiple_of(8);
-        // 0: NULL pointer; 1..=4: a new state; 5..=7: update a handle (live or not).
-        let (mut h, by_value): (fmi2FMUstate, bool) = if b % 8 >= 5 {
-            self.handle(s, inp)
-        } else {
-            (null_mut(), false)
-        };
-        let hv = h as usize;
-        let live = self.slots[s].live(hv);
-        let p: *mut fmi2FMUstate = if null_ptr {
-            null_mut()
-        } else if by_value {
-            // The handle itself (fmusim): the FMU's cell, which holds it.
-            h as *mut fmi2FMUstate
-        } else {
-            &mut h
-        };
-        let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-            ffi::fmi2GetFMUstate(c, p)
-        });
-        if null_ptr {
-            assert_eq!(st, S_ERROR);
-            return;
-        }
-        if self.slots[s].inst().mode() != Mode::Fatal {
-            assert_eq!(
-                st == S_OK,
-                hv == 0 || live,
-                "fmi2GetFMUstate({hv:#x}) status {st}"
-            );
-        }
-        if st == S_OK {
-            let nh = h as usize;
-            assert!(nh != 0 && nh.is_multiple_of(16), "handle {nh:#x}");
-            if hv != 0 {
-                assert_eq!(nh, hv, "an updated state keeps its handle");
-            } else {
-                assert!(!self.slots[s].live(nh), "a new state got a live handle");
-            }
-            let snap = snapshot(self.slots[s].inst());
-            let slot = &mut self.slots[s];
-            slot.states.retain(|(x, _)| *x != nh);
-            slot.states.push((nh, snap));
-            // Keep the number of states bounded: free the oldest beyond 8.
-            if slot.states.len() > 8 {
-                let (old, _) = slot.states.remove(0);
-                let mut p = old as fmi2FMUstate;
-                let st = unsafe { ffi::fmi2FreeFMUstate(slot.c, &mut p) };
-                assert_eq!(st, S_OK);
-            }
-        }
-    }
-
-    fn deserialize(&mut self, s: usize, inp: &mut Input) {
-        let b = inp.u8();
-        let mut bytes: Vec<u8> = match b % 4 {
-            0 => {
-                let n = usize::from(inp.u8());
-                (0..n).map(|_| inp.u8()).collect()
-            }
-            1 => vec![0; SIZE],
-            _ if !self.blobs.is_empty() => {
-                self.blobs[usize::from(inp.u8()) % self.blobs.len()].clone()
-            }
-            _ => vec![],
-        };
-        if b & 0x10 != 0 && !bytes.is_empty() {
-            // Flip one byte (the checksum must catch it).
-            let at = usize::from(inp.u8()) % bytes.len();
-            bytes[at] ^= inp.u8() | 1;
-        }
-        let null_buf = b & 0x20 != 0;
-        let null_ptr = b & 0x40 != 0;
-        let (mut h, by_value): (fmi2FMUstate, bool) = if b & 0x80 != 0 {
-            self.handle(s, inp)
-        } else {
-            (null_mut(), false)
-        };
-        let hv = h as usize;
-        let live = self.slots[s].live(hv);
-        let n = bytes.len();
-        let p: *mut fmi2FMUstate = if null_ptr {
-            null_mut()
-        } else if by_value {
-            h as *mut fmi2FMUstate
-        } else {
-            &mut h
-        };
-        let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-            ffi::fmi2DeSerializeFMUstate(c, arr(&bytes, null_buf) as *const fmi2Byte, n, p)
-        });
-        // What the FMU's deserialization accepts: the frame (state::decode) and the instance's
-        // checks of the values (Instance::decode_state).
-        let decoded = self.slots[s]
-            .inst()
-            .decode_state(if null_buf { &[] } else { &bytes });
-        if null_ptr || (null_buf && n > 0) {
-            assert_eq!(st, S_ERROR);
-        } else if self.slots[s].inst().mode() != Mode::Fatal {
-            let ok = decoded.is_ok() && (hv == 0 || live);
-            assert_eq!(
-                st == S_OK,
-                ok,
-                "fmi2DeSerializeFMUstate status {st} (decode {decoded:?})"
-            );
-        }
-        if st == S_OK {
-            let snap = decoded.unwrap();
-            // Independently of the FMU's decoder: a state it accepts is of this instance's
-            // interface, in a state of that interface other than Fatal, with finite data.
-            assert_eq!(
-                snap.kind, self.slots[s].kind,
-                "deserialized a state of the other interface"
-            );
-            assert!(snap.mode.belongs_to(snap.kind) && snap.mode != Mode::Fatal);
-            assert!(snap.time.is_finite() && snap.stop_time.unwrap_or(0.0).is_finite());
-            let nh = h as usize;
-            assert!(nh != 0 && nh.is_multiple_of(16));
-            if hv != 0 {
-                assert_eq!(nh, hv);
-            }
-            // A state that decodes re-encodes to bytes that decode to the same state (unused
-            // bytes, such as the stop time without its flag, may differ).
-            let again = snap_bytes(&snap);
-            let back = state::decode::<Damper>(&again, guid()).expect("a re-encoded state decodes");
-            assert_eq!(snap_bytes(&back), again, "decode/encode round trip");
-            let slot = &mut self.slots[s];
-            slot.states.retain(|(x, _)| *x != nh);
-            slot.states.push((nh, snap));
-            if slot.states.len() > 8 {
-                let (old, _) = slot.states.remove(0);
-                let mut p = old as fmi2FMUstate;
-                let st = unsafe { ffi::fmi2FreeFMUstate(slot.c, &mut p) };
-                assert_eq!(st, S_OK);
-            }
-        }
-    }
-
     /// Rewrites one field of a stored blob and fixes its checksum, so that the fuzzer gets past
     /// the checksum into the value checks of deSerialize.
     fn tamper(&mut self, inp: &mut Input) {
-        if self.blobs.is_empty() {
+        let Some(mut b) = self.core.blob_to_tamper(inp) else {
             return;
-        }
-        let k = usize::from(inp.u8()) % self.blobs.len();
-        let mut b = self.blobs[k].clone();
+        };
         let body = SIZE - 8;
         let sel = inp.u8();
         // Format version 2 (fmi2/state.rs, Damper::encode): 0 magic, 8 version, 12 guid,
@@ -1767,7 +1135,11 @@ impl Harness {
                 if k == 22 {
                     b[SETTING..SETTING + 4].copy_from_slice(&inp.i32().to_le_bytes());
                 } else {
-                    let at = if k < 14 { H + 8 * k } else { DIR + 8 * (k - 14) };
+                    let at = if k < 14 {
+                        H + 8 * k
+                    } else {
+                        DIR + 8 * (k - 14)
+                    };
                     b[at..at + 8].copy_from_slice(&inp.f64().to_le_bytes());
                 }
             }
@@ -1794,20 +1166,12 @@ impl Harness {
                 b[61..69].copy_from_slice(&inp.f64().to_le_bytes());
             }
         }
-        let sum = fnv1a64(&b[..body]);
-        b[body..].copy_from_slice(&sum.to_le_bytes());
-        self.blobs.push(b);
-        if self.blobs.len() > 6 {
-            self.blobs.remove(0);
-        }
+        self.core.keep_tampered(b);
     }
 
     /// fmi2ExitInitializationMode: to stepComplete (CS) or Event Mode (ME).
     fn exit_init(&mut self, s: usize) {
-        let next = match self.slots[s].kind {
-            Kind::CoSimulation => Mode::StepComplete,
-            Kind::ModelExchange => Mode::EventMode,
-        };
+        let next = oracle::after_init(self.core.slots[s].kind);
         self.call(s, F::ExitInit, Some(next), |c| unsafe {
             ffi::fmi2ExitInitializationMode(c)
         });
@@ -1855,11 +1219,7 @@ impl Harness {
                 assert!(ei.nextEventTime.is_finite());
             }
             // After the update the discrete state has been reported (no event pending).
-            let m = self.slots[s].inst().model();
-            assert_eq!(
-                m.valve, m.reported_valve,
-                "an event update left an event unreported"
-            );
+            oracle::check_event_reported(self.core.slots[s].inst());
         }
     }
 
@@ -1904,17 +1264,12 @@ impl Harness {
                 }
             }
             4 => {
-                let now = self.slots[s].inst().time();
-                let t = match sel & 0x30 {
-                    0x00 => inp.f64(),
-                    0x10 => now + inp.f64(),
-                    _ => now + 1e-3,
-                };
+                let now = self.core.slots[s].inst().time();
+                let t = set_time_arg(inp, sel, now);
                 let (st, _, _) =
                     self.call(s, F::SetTime, None, |c| unsafe { ffi::fmi2SetTime(c, t) });
                 if st == S_OK {
-                    assert!(t.is_finite(), "fmi2SetTime({t}) accepted");
-                    assert_eq!(self.slots[s].inst().time().to_bits(), t.to_bits());
+                    oracle::check_set_time("fmi2SetTime", self.core.slots[s].inst(), t);
                 }
             }
             5 => {
@@ -1934,7 +1289,7 @@ impl Harness {
                         "fmi2SetContinuousStates accepted {}",
                         x[0]
                     );
-                    let e = self.slots[s].inst().model().energy;
+                    let e = self.core.slots[s].inst().model().energy;
                     assert_eq!(e.to_bits(), x[0].to_bits(), "energy not set as given");
                 }
             }
@@ -1962,7 +1317,7 @@ impl Harness {
                     for &x in &out {
                         assert!(x.is_finite(), "{f:?}: {x} with fmi2OK");
                     }
-                    let m = *self.slots[s].inst().model();
+                    let m = *self.core.slots[s].inst().model();
                     match k {
                         7 => assert_eq!(out[0].to_bits(), m.energy.to_bits(), "x = energy"),
                         8 => {
@@ -2000,8 +1355,8 @@ impl Harness {
 
     fn directional(&mut self, s: usize, inp: &mut Input) {
         let (nu, nk, np) = (inp.len(), inp.len(), inp.u8());
-        let unk: Vec<u32> = (0..nu).map(|_| inp.vr()).collect();
-        let kn: Vec<u32> = (0..nk).map(|_| inp.vr()).collect();
+        let unk = inp.vrs(nu);
+        let kn = inp.vrs(nk);
         let dk: Vec<f64> = (0..nk).map(|_| inp.f64()).collect();
         let mut out = vec![f64::NAN; nu];
         let (st, _, _) = self.call(s, F::DirDer, None, |c| unsafe {
@@ -2019,12 +1374,7 @@ impl Harness {
             assert_eq!(st, S_ERROR);
         }
         if st == S_OK {
-            for (&vr, &x) in unk.iter().zip(&out) {
-                assert!(
-                    x.is_finite(),
-                    "fmi2GetDirectionalDerivative: vr {vr} = {x} with fmi2OK"
-                );
-            }
+            oracle::check_finite("fmi2GetDirectionalDerivative", &unk, &out, "fmi2");
         }
     }
 
@@ -2036,7 +1386,7 @@ impl Harness {
             _ => inp.u32(),
         };
         let null_ptr = b & 0x80 != 0;
-        let time = self.slots[s].inst().time();
+        let time = self.core.slots[s].inst().time();
         let (st, _, _) = match b % 5 {
             0 => {
                 let mut v: fmi2Status = 99;
@@ -2138,20 +1488,60 @@ impl Harness {
     }
 }
 
-impl Drop for Harness {
-    fn drop(&mut self) {
-        for s in 0..2 {
-            self.free_instance(s);
+impl StateAbi for Harness {
+    type Env = Env;
+    const NAMES: StateNames = StateNames {
+        get: "fmi2GetFMUstate",
+        set: "fmi2SetFMUstate",
+        free: "fmi2FreeFMUstate",
+        size: "fmi2SerializedFMUstateSize",
+        serialize: "fmi2SerializeFMUstate",
+        deserialize: "fmi2DeSerializeFMUstate",
+    };
+    const FREE_NULL_POINTER: u32 = S_OK;
+    fn core(&self) -> &Core<Env> {
+        &self.core
+    }
+    fn core_mut(&mut self) -> &mut Core<Env> {
+        &mut self.core
+    }
+    fn token() -> &'static str {
+        guid()
+    }
+    fn state_call(&mut self, s: usize, body: impl FnOnce(Component) -> u32) -> u32 {
+        self.call(s, F::FmuState, None, body).0
+    }
+    unsafe fn get(c: Component, p: *mut Handle) -> u32 {
+        ffi::fmi2GetFMUstate(c, p)
+    }
+    unsafe fn set(c: Component, h: Handle) -> u32 {
+        ffi::fmi2SetFMUstate(c, h)
+    }
+    unsafe fn free(c: Component, p: *mut Handle) -> u32 {
+        ffi::fmi2FreeFMUstate(c, p)
+    }
+    unsafe fn size(c: Component, h: Handle, n: *mut usize) -> u32 {
+        ffi::fmi2SerializedFMUstateSize(c, h, n)
+    }
+    unsafe fn serialize(c: Component, h: Handle, buf: *mut u8, n: usize) -> u32 {
+        ffi::fmi2SerializeFMUstate(c, h, buf as *mut fmi2Byte, n)
+    }
+    unsafe fn deserialize(c: Component, buf: *const u8, n: usize, p: *mut Handle) -> u32 {
+        ffi::fmi2DeSerializeFMUstate(c, buf as *const fmi2Byte, n, p)
+    }
+    fn known_undeserializable(&mut self) -> bool {
+        if known_bug(KnownBug::UndeserializableState) {
+            self.stop = true;
+            return true;
         }
+        false
     }
 }
 
 fuzz_target!(|data: &[u8]| {
     let mut h = Harness::new();
-    let mut inp = Input { data, pos: 0 };
-    let mut ops = 0;
-    while inp.more() && ops < 256 && !h.stop {
-        h.step(&mut inp);
-        ops += 1;
-    }
+    run(data, VRS, VRS.len() * 5, |inp| {
+        h.step(inp);
+        !h.stop
+    });
 });

@@ -30,44 +30,35 @@
 //! - FMU-state handles are valid exactly while live; restoring a state restores the data and
 //!   the state-machine state bit for bit; serialized blobs round-trip, corrupt ones are refused;
 //! - every log message has a known category, a valid status and escapes '#' as "##".
+//!
+//! What the FMI 2.0 target shares (the input decoder, snapshots, the checks every call gets, the
+//! instance slots and the FMU-state functions) is in the harness library (`fuzz/src/`); this file
+//! has the FMI 3.0 signatures, state machines and checks.
 
 #![no_main]
 
-use std::ffi::{c_char, c_void, CStr, CString};
+use std::ffi::{c_char, CStr, CString};
 use std::ptr::{null, null_mut};
 
 use fmi_sys::fmi3::*;
-use hydraulic_damper::exports3 as f3;
-use hydraulic_damper::fmi2::state;
-use hydraulic_damper::fmi2::{Kind, Mode};
-use hydraulic_damper::model::table::{Causality, Type, Variability, Variable};
-use hydraulic_damper::model::Model;
-use hydraulic_damper::{Damper, Instance};
+use hydraulic_damper_fuzz::fmu::{
+    exports3 as f3, state, Causality, Damper, Instance, Kind, Mode, Model, ModelInfo, Type,
+    Variability, Variable, TIME_VR,
+};
+use hydraulic_damper_fuzz::fmu_state::{self, StateAbi, StateNames};
+use hydraulic_damper_fuzz::input::{arr, arr_mut, run, set_time_arg, step_args, Input};
+use hydraulic_damper_fuzz::oracle::{
+    self, check_log_category, log_categories, observe, Snapshot, SIZE, S_DISCARD, S_ERROR, S_FATAL,
+    S_OK, S_WARNING,
+};
+use hydraulic_damper_fuzz::slots::{self, Component, Core, Handle};
 use libfuzzer_sys::fuzz_target;
 
-type Snapshot = state::Snapshot<Damper>;
-const SIZE: usize = state::size::<Damper>();
-const INFO: &hydraulic_damper::model::table::ModelInfo = &<Damper as Model>::INFO;
-
-const S_OK: fmi3Status = 0;
-const S_WARNING: fmi3Status = 1;
-const S_DISCARD: fmi3Status = 2;
-const S_ERROR: fmi3Status = 3;
-const S_FATAL: fmi3Status = 4;
+const INFO: &ModelInfo = &<Damper as Model>::INFO;
 
 fn token() -> &'static str {
     static T: std::sync::OnceLock<String> = std::sync::OnceLock::new();
-    T.get_or_init(hydraulic_damper::instantiation_token)
-}
-
-fn log_categories() -> &'static [(&'static str, &'static str)] {
-    static C: std::sync::OnceLock<Vec<(&'static str, &'static str)>> = std::sync::OnceLock::new();
-    C.get_or_init(hydraulic_damper::fmi2::log_categories::<Damper>)
-}
-
-fn trace() -> bool {
-    static T: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *T.get_or_init(|| std::env::var_os("FUZZ_TRACE").is_some())
+    T.get_or_init(hydraulic_damper_fuzz::fmu::instantiation_token)
 }
 
 /// The value references the fuzzer draws from: every row of the variable table, the event
@@ -77,7 +68,7 @@ fn vr_pool() -> &'static [u32] {
     P.get_or_init(|| {
         let mut v: Vec<u32> = INFO.variables.iter().map(|x| x.vr).collect();
         v.extend(INFO.indicators.iter().map(|z| z.vr));
-        v.push(hydraulic_damper::fmi3::TIME_VR);
+        v.push(TIME_VR);
         let max = v.iter().copied().max().unwrap_or(0);
         for bad in [
             max + 1,
@@ -137,11 +128,7 @@ unsafe extern "C" fn log_message(
     );
     // SAFETY: checked non-NULL; the FMU passes NUL-terminated strings.
     let (cat, msg) = unsafe { (CStr::from_ptr(category), CStr::from_ptr(message)) };
-    let cat = cat.to_str().expect("category is UTF-8");
-    assert!(
-        log_categories().iter().any(|(n, _)| *n == cat),
-        "unknown log category {cat:?}"
-    );
+    check_log_category(cat);
     // FMI 3.0: '#' starts a value-reference reference; a literal '#' must be written "##".
     let bytes = msg.to_bytes();
     let mut i = 0;
@@ -157,151 +144,6 @@ unsafe extern "C" fn log_message(
         } else {
             i += 1;
         }
-    }
-}
-
-// ---- the input decoder -----------------------------------------------------------------------
-
-struct Input<'a> {
-    data: &'a [u8],
-    pos: usize,
-}
-
-const REALS: &[f64] = &[
-    0.0,
-    -0.0,
-    1.0,
-    -1.0,
-    0.5,
-    1e-3,
-    -1e-3,
-    0.01,
-    0.05,
-    -0.05,
-    0.3,
-    -0.3,
-    2.0,
-    10.0,
-    -10.0,
-    1e3,
-    1e6,
-    1e20,
-    1e154,
-    1e300,
-    -1e300,
-    f64::MAX,
-    f64::MIN,
-    f64::MIN_POSITIVE,
-    5e-324,
-    -5e-324,
-    1e-310,
-    f64::NAN,
-    -f64::NAN,
-    f64::INFINITY,
-    f64::NEG_INFINITY,
-    -0.6,
-    -0.6047,
-    -0.60479,
-    0.7,
-    797.18,
-    1.4,
-    16000.0,
-    240.0,
-    1.86e-3,
-    2.513e-3,
-    3.1416e-4,
-    3.1416e-6,
-    1.9e-4,
-    13.7e5,
-    1.5,
-    0.001,
-    1e-9,
-    100.0,
-    -100.0,
-];
-
-impl Input<'_> {
-    fn more(&self) -> bool {
-        self.pos < self.data.len()
-    }
-    fn u8(&mut self) -> u8 {
-        let b = self.data.get(self.pos).copied().unwrap_or(0);
-        self.pos += 1;
-        b
-    }
-    fn bytes<const N: usize>(&mut self) -> [u8; N] {
-        let mut b = [0u8; N];
-        for x in &mut b {
-            *x = self.u8();
-        }
-        b
-    }
-    fn u32(&mut self) -> u32 {
-        u32::from_le_bytes(self.bytes())
-    }
-    fn i32(&mut self) -> i32 {
-        match self.u8() {
-            0 => 0,
-            1 => 1,
-            2 => 2,
-            3 => -1,
-            4 => i32::MAX,
-            5 => i32::MIN,
-            6 => 3,
-            7 => 10,
-            _ => i32::from_le_bytes(self.bytes()),
-        }
-    }
-    fn f64(&mut self) -> f64 {
-        let s = usize::from(self.u8());
-        if s < REALS.len() {
-            REALS[s]
-        } else if s < 0xF0 {
-            let m = f64::from(self.u8() as i8);
-            m * 10f64.powi(i32::from(self.u8() as i8 % 16))
-        } else {
-            f64::from_bits(u64::from_le_bytes(self.bytes()))
-        }
-    }
-    fn vr(&mut self) -> u32 {
-        let pool = vr_pool();
-        let s = usize::from(self.u8());
-        if s < 250 {
-            pool[s % pool.len()]
-        } else {
-            self.u32()
-        }
-    }
-    /// 0..=4 elements.
-    fn len(&mut self) -> usize {
-        usize::from(self.u8() % 5)
-    }
-    fn text(&mut self) -> CString {
-        let n = usize::from(self.u8() % 25);
-        let mut v = Vec::with_capacity(n);
-        for _ in 0..n {
-            let b = self.u8();
-            if b == 0 {
-                break;
-            }
-            v.push(b);
-        }
-        CString::new(v).unwrap()
-    }
-}
-
-fn arr<T>(v: &[T], null_it: bool) -> *const T {
-    if null_it {
-        null()
-    } else {
-        v.as_ptr()
-    }
-}
-fn arr_mut<T>(v: &mut [T], null_it: bool) -> *mut T {
-    if null_it {
-        null_mut()
-    } else {
-        v.as_mut_ptr()
     }
 }
 
@@ -448,29 +290,6 @@ fn model_finite(i: &Instance) -> Result<(), String> {
     Ok(())
 }
 
-fn snapshot(i: &Instance) -> Snapshot {
-    Snapshot {
-        kind: i.kind(),
-        mode: i.mode(),
-        time: i.time(),
-        stop_time: i.stop_time(),
-        model: *i.model(),
-    }
-}
-
-fn snap_bytes(s: &Snapshot) -> Vec<u8> {
-    state::encode(s, token())
-}
-
-fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf29ce484222325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x100000001b3);
-    }
-    h
-}
-
 /// A buffer for an fmi3Boolean output: a sentinel (7) that must be overwritten by 0 or 1.
 struct OutBool(u8);
 impl OutBool {
@@ -492,52 +311,19 @@ impl OutBool {
 
 // ---- the harness --------------------------------------------------------------------------------
 
-struct Slot {
-    c: fmi3Instance,
-    env: Box<Env>,
-    kind: Kind,
-    states: Vec<(usize, Snapshot)>,
-}
-
-impl Slot {
-    fn inst(&self) -> &Instance {
-        assert!(!self.c.is_null());
-        // SAFETY: a live fmi3Instance is a Box<Instance<Damper>> (fmi3Instantiate* in
-        // fmi3/ffi.rs); no call on it is in progress while the harness looks.
-        unsafe { &*(self.c as *const Instance) }
-    }
-    fn live(&self, h: usize) -> bool {
-        h != 0 && self.states.iter().any(|(x, _)| *x == h)
-    }
-    fn snapshot_of(&self, h: usize) -> Option<Snapshot> {
-        self.states.iter().find(|(x, _)| *x == h).map(|(_, s)| *s)
-    }
-    fn env_ptr(&mut self) -> fmi3InstanceEnvironment {
-        &mut *self.env as *mut Env as *mut c_void
-    }
-}
-
 struct Harness {
-    slots: [Slot; 2],
-    blobs: Vec<Vec<u8>>,
+    core: Core<Env>,
 }
 
 impl Harness {
     fn new() -> Harness {
-        let slot = || Slot {
-            c: null_mut(),
-            env: Box::new(Env { messages: 0 }),
-            kind: Kind::CoSimulation,
-            states: Vec::new(),
-        };
         Harness {
-            slots: [slot(), slot()],
-            blobs: Vec::new(),
+            core: Core::new(|| Env { messages: 0 }, f3::fmi3FreeInstance),
         }
     }
 
     fn instantiate(&mut self, s: usize, inp: &mut Input) {
-        self.free_instance(s);
+        self.core.free_instance(s);
         let v = inp.u8();
         let name: Option<CString> = match v % 16 {
             0 => None,
@@ -558,7 +344,7 @@ impl Harness {
             3 => Some(CString::new(format!("{tok}x")).unwrap()),
             4 => Some(CString::new(tok.to_lowercase()).unwrap()),
             5 => Some(inp.text()),
-            6 => Some(CString::new(hydraulic_damper::guid()).unwrap()),
+            6 => Some(CString::new(hydraulic_damper_fuzz::fmu::guid()).unwrap()),
             _ => Some(CString::new(tok).unwrap()),
         };
         let res: Option<CString> = match (g >> 4) % 8 {
@@ -582,7 +368,7 @@ impl Harness {
         };
         let req = [1u32, 10];
         let p = |x: &Option<CString>| x.as_ref().map_or(null(), |x| x.as_ptr());
-        let env = self.slots[s].env_ptr();
+        let env = self.core.slots[s].env_ptr();
         // SAFETY: strings NULL or NUL-terminated, arrays of the given lengths.
         let c = unsafe {
             match which {
@@ -638,7 +424,7 @@ impl Harness {
             valid,
             "fmi3Instantiate({which}): accepted/refused wrongly (name {name:?}, token {tok_c:?}, eventModeUsed {event_mode}, nRequired {n_req})"
         );
-        let slot = &mut self.slots[s];
+        let slot = &mut self.core.slots[s];
         slot.c = c;
         slot.states.clear();
         if !c.is_null() {
@@ -653,10 +439,10 @@ impl Harness {
     }
 
     fn ensure(&mut self, s: usize, kind: Kind) {
-        if self.slots[s].c.is_null() {
+        if self.core.slots[s].c.is_null() {
             let tok = CString::new(token()).unwrap();
             let name = CString::new(format!("damper{s}")).unwrap();
-            let env = self.slots[s].env_ptr();
+            let env = self.core.slots[s].env_ptr();
             // SAFETY: valid arguments.
             let c = unsafe {
                 match kind {
@@ -686,22 +472,14 @@ impl Harness {
                 }
             };
             assert!(!c.is_null());
-            let slot = &mut self.slots[s];
+            let slot = &mut self.core.slots[s];
             slot.c = c;
             slot.kind = kind;
             slot.states.clear();
         }
     }
 
-    fn free_instance(&mut self, s: usize) {
-        let slot = &mut self.slots[s];
-        if !slot.c.is_null() {
-            // SAFETY: live instance, not used afterwards.
-            unsafe { f3::fmi3FreeInstance(slot.c) };
-            slot.c = null_mut();
-            slot.states.clear();
-        }
-    }
+    /// One call of class `f` on slot `s` with the generic checks; `next_ok`: the state after
 
     /// One call of class `f` on slot `s` with the generic checks; `next_ok`: the state after
     /// success (None: unchanged). Returns the status, the state before and the data before.
@@ -712,21 +490,10 @@ impl Harness {
         next_ok: Option<Mode>,
         body: impl FnOnce(fmi3Instance) -> fmi3Status,
     ) -> (fmi3Status, Mode, Snapshot) {
-        let c = self.slots[s].c;
-        let kind = self.slots[s].kind;
-        let (snap0, key0) = {
-            let i = self.slots[s].inst();
-            (snapshot(i), key(i))
-        };
-        let mode0 = snap0.mode;
-        let st = body(c);
-        let (mode1, key1, snap1) = {
-            let i = self.slots[s].inst();
-            (i.mode(), key(i), snapshot(i))
-        };
-        if trace() {
-            eprintln!("  slot {s} ({kind:?}): {f:?} in {mode0:?} -> status {st}, now {mode1:?}");
-        }
+        let kind = self.core.slots[s].kind;
+        let o = observe(&self.core.slots[s], s, f, key, body);
+        let (st, mode0, mode1) = (o.st, o.mode0, o.mode1);
+        let i = self.core.slots[s].inst();
         assert!(st < S_FATAL, "{f:?}: status {st} (fmi3Fatal or invalid)");
         if st == S_WARNING {
             assert_eq!(f, F::SetDebugLogging, "{f:?} returned fmi3Warning");
@@ -738,110 +505,51 @@ impl Harness {
             );
         }
         let ok_here = allowed(f, kind, mode0);
-        if !ok_here {
-            assert_eq!(
-                st, S_ERROR,
-                "{f:?} on a {kind:?} instance in {mode0:?} must be refused with fmi3Error"
-            );
-        }
+        oracle::check_refused("fmi3", f, kind, &o, ok_here);
         assert_ne!(
             mode1,
             Mode::Fatal,
             "{f:?} (status {st}) made the instance Fatal"
         );
-        assert!(
-            mode1.belongs_to(kind),
-            "{f:?}: a {kind:?} instance is in state {mode1:?}"
-        );
+        // The hot-path byte is current; the instance is in a state of its interface.
+        oracle::check_consistent(f, kind, i, &o);
         assert!(
             !matches!(mode1, Mode::StepFailed | Mode::StepCanceled),
             "{f:?}: FMI 3.0 has no state {mode1:?}"
         );
-        if let Err(e) = model_finite(self.slots[s].inst()) {
+        if let Err(e) = model_finite(i) {
             panic!("{f:?} (status {st}) left a non-finite value in the model: {e}");
         }
-        assert!(
-            self.slots[s].inst().hot_is_current(),
-            "{f:?} (status {st}) left the hot-path byte stale"
+        oracle::check_valve_discrete(
+            f,
+            &o,
+            matches!(f, F::UpdateDiscreteStates | F::FmuState | F::Reset),
         );
-        if !snap0.model.tracking
-            && !snap1.model.tracking
-            && !matches!(f, F::UpdateDiscreteStates | F::FmuState | F::Reset)
-        {
+        if st == S_ERROR {
             assert_eq!(
-                snap0.model.valve, snap1.model.valve,
-                "{f:?} (status {st}) changed the discrete state valve outside an event update"
+                mode1,
+                Mode::Error,
+                "{f:?}: fmi3Error must lead to the error state"
             );
+            assert_eq!(
+                o.key0, o.key1,
+                "{f:?}: a failed call changed the model data"
+            );
+        } else {
+            oracle::check_discard_or_success("fmi3", f, &o, ok_here, next_ok, f == F::FmuState);
         }
-        match st {
-            S_ERROR => {
-                assert_eq!(
-                    mode1,
-                    Mode::Error,
-                    "{f:?}: fmi3Error must lead to the error state"
-                );
-                assert_eq!(key0, key1, "{f:?}: a failed call changed the model data");
-            }
-            S_DISCARD => {
-                assert_eq!(mode1, mode0, "{f:?}: fmi3Discard changed the state");
-                assert_eq!(key0, key1, "{f:?}: fmi3Discard changed data");
-            }
-            _ => {
-                assert!(ok_here);
-                if let Some(m) = next_ok {
-                    assert_eq!(mode1, m, "{f:?}: wrong state after success from {mode0:?}");
-                } else if f != F::FmuState {
-                    assert_eq!(mode1, mode0, "{f:?}: success changed the state");
-                }
-            }
-        }
-        (st, mode0, snap0)
-    }
-
-    /// A handle, and whether to pass it the other way round from the standard (bit 7 of the
-    /// handle byte): the handle itself instead of a pointer to the variable holding it to
-    /// fmi3GetFMUState, fmi3FreeFMUState and fmi3DeserializeFMUState, as the Reference FMUs'
-    /// fmusim does; a pointer to that variable instead of the handle to fmi3SetFMUState,
-    /// fmi3SerializeFMUState and fmi3SerializedFMUStateSize. Only for a live handle of either
-    /// instance, which is the address of the FMU's own cell holding that handle (valid memory;
-    /// any other number is no pointer).
-    fn handle(&mut self, s: usize, inp: &mut Input) -> (fmi3FMUState, bool) {
-        let b = inp.u8();
-        let st = &self.slots[s].states;
-        let other = &self.slots[1 - s].states;
-        let h = match b % 8 {
-            0 => 0,
-            1 => 16 * usize::from(inp.u8() % 8),
-            2 => usize::from(inp.u8()),
-            3 if !other.is_empty() => other[usize::from(inp.u8()) % other.len()].0,
-            4 => inp.u32() as usize,
-            _ if !st.is_empty() => st[usize::from(inp.u8()) % st.len()].0,
-            _ => 16,
-        };
-        let live_anywhere = self.slots.iter().any(|x| x.live(h));
-        (h as fmi3FMUState, b & 0x80 != 0 && live_anywhere)
+        (st, mode0, o.snap0)
     }
 
     fn step(&mut self, inp: &mut Input) {
-        let b = inp.u8();
-        let op = b % 32;
-        let s = usize::from((b >> 5) & 1);
-        if trace() {
-            eprintln!("op {op} on slot {s} (input offset {})", inp.pos - 1);
-        }
+        let (op, s, kind) = slots::op(inp);
         match op {
             0 => return self.instantiate(s, inp),
-            1 => return self.free_instance(s),
+            1 => return self.core.free_instance(s),
             20 => return self.tamper(inp),
             27 => return self.null_instance(inp),
-            _ => self.ensure(
-                s,
-                if b & 0x40 != 0 {
-                    Kind::ModelExchange
-                } else {
-                    Kind::CoSimulation
-                },
-            ),
+            // Bit 6 of the op byte: the interface of an instance made on demand.
+            _ => self.ensure(s, kind),
         }
         match op {
             2 => self.set_debug_logging(s, inp),
@@ -864,10 +572,7 @@ impl Harness {
                     },
                 );
                 if st == S_OK {
-                    let i = self.slots[s].inst();
-                    assert_eq!(i.time().to_bits(), start.to_bits());
-                    assert!(start.is_finite());
-                    assert_eq!(i.stop_time().is_some(), flags & 2 != 0);
+                    oracle::check_setup(self.core.slots[s].inst(), start, flags & 2 != 0);
                     if flags & 2 != 0 {
                         assert!(
                             stop.is_finite() && stop >= start,
@@ -887,19 +592,7 @@ impl Harness {
                     f3::fmi3Reset(c)
                 });
                 if st == S_OK {
-                    let i = self.slots[s].inst();
-                    let start = Snapshot {
-                        kind: i.kind(),
-                        mode: Mode::Instantiated,
-                        time: 0.0,
-                        stop_time: None,
-                        model: Damper::default(),
-                    };
-                    assert_eq!(
-                        snap_bytes(&snapshot(i)),
-                        snap_bytes(&start),
-                        "fmi3Reset: not the start values"
-                    );
+                    oracle::check_reset("fmi3Reset", self.core.slots[s].inst(), token());
                 }
             }
             7 => self.get_float64(s, inp),
@@ -909,99 +602,12 @@ impl Harness {
             11 => self.get_int_bool(s, inp, true),
             12 => self.set_int_bool(s, inp, true),
             13 => self.other_types(s, inp),
-            14 => self.get_fmu_state(s, inp),
-            15 => {
-                let (mut var, swap) = self.handle(s, inp);
-                // The confusion: a pointer to the variable instead of the handle (refused).
-                let h = if swap {
-                    &mut var as *mut fmi3FMUState as fmi3FMUState
-                } else {
-                    var
-                };
-                let hv = h as usize;
-                let live = self.slots[s].live(hv);
-                let expect = self.slots[s].snapshot_of(hv);
-                let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-                    f3::fmi3SetFMUState(c, h)
-                });
-                assert_eq!(
-                    st == S_OK,
-                    live,
-                    "fmi3SetFMUState({hv:#x}): live {live}, status {st}"
-                );
-                if st == S_OK {
-                    let now = snapshot(self.slots[s].inst());
-                    assert_eq!(
-                        snap_bytes(&now),
-                        snap_bytes(&expect.unwrap()),
-                        "fmi3SetFMUState: not restored exactly"
-                    );
-                }
-            }
-            16 => {
-                let (mut h, by_value) = self.handle(s, inp);
-                let null_ptr = inp.u8().is_multiple_of(8);
-                let hv = h as usize;
-                let live = self.slots[s].live(hv);
-                let p: *mut fmi3FMUState = if null_ptr {
-                    null_mut()
-                } else if by_value {
-                    h as *mut fmi3FMUState
-                } else {
-                    &mut h
-                };
-                let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-                    f3::fmi3FreeFMUState(c, p)
-                });
-                if null_ptr {
-                    assert_eq!(st, S_ERROR, "fmi3FreeFMUState(NULL pointer)");
-                } else if hv == 0 {
-                    assert_eq!(st, S_OK, "fmi3FreeFMUState of a NULL state is a no-op");
-                } else {
-                    assert_eq!(st == S_OK, live, "fmi3FreeFMUState({hv:#x}): status {st}");
-                    if st == S_OK {
-                        if by_value {
-                            assert_eq!(h as usize, hv, "the importer's copy is not written");
-                        } else {
-                            assert!(h.is_null(), "fmi3FreeFMUState must set the state to NULL");
-                        }
-                        self.slots[s].states.retain(|(x, _)| *x != hv);
-                    }
-                }
-            }
-            17 => {
-                let (mut var, swap) = self.handle(s, inp);
-                let h = if swap {
-                    &mut var as *mut fmi3FMUState as fmi3FMUState
-                } else {
-                    var
-                };
-                let null_ptr = inp.u8().is_multiple_of(8);
-                let live = self.slots[s].live(h as usize);
-                let mut size = 12345usize;
-                let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-                    f3::fmi3SerializedFMUStateSize(
-                        c,
-                        h,
-                        if null_ptr { null_mut() } else { &mut size },
-                    )
-                });
-                assert_eq!(
-                    st == S_OK,
-                    live && !null_ptr,
-                    "fmi3SerializedFMUStateSize {st}"
-                );
-                if st == S_OK {
-                    assert_eq!(size, SIZE);
-                } else {
-                    assert_eq!(
-                        size, 12345,
-                        "a refused fmi3SerializedFMUStateSize wrote the size"
-                    );
-                }
-            }
-            18 => self.serialize(s, inp),
-            19 => self.deserialize(s, inp),
+            14 => fmu_state::get(self, s, inp),
+            15 => fmu_state::set(self, s, inp),
+            16 => fmu_state::free(self, s, inp),
+            17 => fmu_state::size(self, s, inp),
+            18 => fmu_state::serialize(self, s, inp),
+            19 => fmu_state::deserialize(self, s, inp),
             21 => self.directional(s, inp),
             22 => self.adjoint(s, inp),
             23 => self.do_step(s, inp),
@@ -1022,7 +628,7 @@ impl Harness {
                     },
                 );
                 self.exit_init(s);
-                if flags & 2 != 0 && self.slots[s].kind == Kind::ModelExchange {
+                if flags & 2 != 0 && self.core.slots[s].kind == Kind::ModelExchange {
                     self.update_discrete_states(s, 0);
                     self.call(
                         s,
@@ -1065,18 +671,7 @@ impl Harness {
     fn set_debug_logging(&mut self, s: usize, inp: &mut Input) {
         let on = inp.u8();
         let n = inp.len();
-        let names: Vec<Option<CString>> = (0..n)
-            .map(|_| match inp.u8() % 10 {
-                0 => None,
-                1 => Some(CString::new("logAll").unwrap()),
-                2 => Some(inp.text()),
-                3 => Some(CString::new("#%s").unwrap()),
-                k => Some(
-                    CString::new(log_categories()[usize::from(k) % log_categories().len()].0)
-                        .unwrap(),
-                ),
-            })
-            .collect();
+        let names = oracle::debug_categories(inp, n, "#%s", log_categories().len());
         let ptrs: Vec<fmi3String> = names
             .iter()
             .map(|x| x.as_ref().map_or(null(), |x| x.as_ptr()))
@@ -1091,20 +686,12 @@ impl Harness {
     }
 
     fn exit_init(&mut self, s: usize) {
-        let next = match self.slots[s].kind {
-            Kind::CoSimulation => Mode::StepComplete,
-            Kind::ModelExchange => Mode::EventMode,
-        };
+        let next = oracle::after_init(self.core.slots[s].kind);
         self.call(s, F::ExitInit, Some(next), |c| unsafe {
             f3::fmi3ExitInitializationMode(c)
         });
     }
 
-    fn vrs(inp: &mut Input, n: usize) -> Vec<u32> {
-        (0..n).map(|_| inp.vr()).collect()
-    }
-
-    /// nValues: usually nValueReferences, sometimes one more or one less.
     fn n_values(inp: &mut Input, n: usize) -> usize {
         match inp.u8() % 16 {
             0 => n + 1,
@@ -1115,7 +702,7 @@ impl Harness {
 
     fn get_float64(&mut self, s: usize, inp: &mut Input) {
         let (n, np) = (inp.len(), inp.u8());
-        let vrs = Self::vrs(inp, n);
+        let vrs = inp.vrs(n);
         let nv = Self::n_values(inp, n);
         self.get_float64_checked(s, &vrs, np, nv.wrapping_sub(n));
     }
@@ -1134,11 +721,11 @@ impl Harness {
             );
         }
         if st == S_OK {
-            let i = self.slots[s].inst();
+            let i = self.core.slots[s].inst();
             let mut m = *i.model();
             for (&vr, &x) in vrs.iter().zip(&out) {
                 assert!(x.is_finite(), "fmi3GetFloat64: vr {vr} = {x} with fmi3OK");
-                if vr == hydraulic_damper::fmi3::TIME_VR {
+                if vr == TIME_VR {
                     assert_eq!(x.to_bits(), i.time().to_bits(), "time");
                     continue;
                 }
@@ -1163,7 +750,7 @@ impl Harness {
 
     fn set_float64(&mut self, s: usize, inp: &mut Input) {
         let (n, np) = (inp.len(), inp.u8());
-        let vrs = Self::vrs(inp, n);
+        let vrs = inp.vrs(n);
         let vals: Vec<f64> = (0..n).map(|_| inp.f64()).collect();
         self.set_float64_checked(s, &vrs, &vals, np);
     }
@@ -1173,7 +760,7 @@ impl Harness {
         let nv = if np == 3 { n + 1 } else { n };
         let mut v2 = vals.to_vec();
         v2.resize(nv, 0.0);
-        let kind = self.slots[s].kind;
+        let kind = self.core.slots[s].kind;
         let (st, mode0, _) = self.call(s, F::SetFloat64, None, |c| unsafe {
             f3::fmi3SetFloat64(c, arr(vrs, np == 1), n, arr(&v2, np == 2), nv)
         });
@@ -1184,7 +771,7 @@ impl Harness {
             );
         }
         if st == S_OK {
-            let mut m = *self.slots[s].inst().model();
+            let mut m = *self.core.slots[s].inst().model();
             for (k, (&vr, &x)) in vrs.iter().zip(vals).enumerate() {
                 let v =
                     table(vr).expect("fmi3SetFloat64 OK for a value reference not in the table");
@@ -1219,7 +806,7 @@ impl Harness {
 
     fn get_int_bool(&mut self, s: usize, inp: &mut Input, boolean: bool) {
         let (n, np) = (inp.len(), inp.u8());
-        let vrs = Self::vrs(inp, n);
+        let vrs = inp.vrs(n);
         let nv = Self::n_values(inp, n);
         let mut ints = vec![i32::MIN + 7; nv.max(n)];
         let mut bools = vec![7u8; nv.max(n)];
@@ -1240,7 +827,7 @@ impl Harness {
             assert_eq!(st, S_ERROR);
         }
         if st == S_OK {
-            let mut m = *self.slots[s].inst().model();
+            let mut m = *self.core.slots[s].inst().model();
             for (k, &vr) in vrs.iter().enumerate() {
                 let v = table(vr).expect("fmi3GetInt32/Boolean OK for an unknown value reference");
                 if boolean {
@@ -1257,14 +844,14 @@ impl Harness {
 
     fn set_int_bool(&mut self, s: usize, inp: &mut Input, boolean: bool) {
         let (n, np) = (inp.len(), inp.u8());
-        let vrs = Self::vrs(inp, n);
+        let vrs = inp.vrs(n);
         let ints: Vec<i32> = (0..n).map(|_| inp.i32()).collect();
         let bools: Vec<bool> = ints.iter().map(|&x| x & 1 != 0).collect();
         let nv = Self::n_values(inp, n);
         let (mut i2, mut b2) = (ints.clone(), bools.clone());
         i2.resize(nv.max(n), 0);
         b2.resize(nv.max(n), false);
-        let kind = self.slots[s].kind;
+        let kind = self.core.slots[s].kind;
         let (st, mode0, _) = self.call(s, F::SetOther, None, |c| unsafe {
             if boolean {
                 f3::fmi3SetBoolean(c, arr(&vrs, np == 1), n, arr(&b2, np == 2), nv)
@@ -1276,7 +863,7 @@ impl Harness {
             assert_eq!(st, S_ERROR);
         }
         if st == S_OK {
-            let mut m = *self.slots[s].inst().model();
+            let mut m = *self.core.slots[s].inst().model();
             for (k, &vr) in vrs.iter().enumerate() {
                 let v = table(vr).expect("fmi3SetInt32/Boolean OK for an unknown value reference");
                 let want_ty = if boolean {
@@ -1313,7 +900,7 @@ impl Harness {
     fn other_types(&mut self, s: usize, inp: &mut Input) {
         let sel = inp.u8();
         let n = usize::from(inp.u8() % 3);
-        let vrs = Self::vrs(inp, n);
+        let vrs = inp.vrs(n);
         let set = sel & 0x80 != 0;
         let f = if set { F::SetOther } else { F::Get };
         let mut buf = [0u8; 64];
@@ -1404,194 +991,13 @@ impl Harness {
         });
     }
 
-    fn get_fmu_state(&mut self, s: usize, inp: &mut Input) {
-        let b = inp.u8();
-        let null_ptr = b.is_multiple_of(8);
-        let (mut h, by_value): (fmi3FMUState, bool) = if b % 8 >= 5 {
-            self.handle(s, inp)
-        } else {
-            (null_mut(), false)
-        };
-        let hv = h as usize;
-        let live = self.slots[s].live(hv);
-        let p: *mut fmi3FMUState = if null_ptr {
-            null_mut()
-        } else if by_value {
-            // The handle itself (fmusim): the FMU's cell, which holds it.
-            h as *mut fmi3FMUState
-        } else {
-            &mut h
-        };
-        let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-            f3::fmi3GetFMUState(c, p)
-        });
-        if null_ptr {
-            assert_eq!(st, S_ERROR);
-            return;
-        }
-        assert_eq!(
-            st == S_OK,
-            hv == 0 || live,
-            "fmi3GetFMUState({hv:#x}) status {st}"
-        );
-        if st == S_OK {
-            let nh = h as usize;
-            assert!(nh != 0 && nh.is_multiple_of(16), "handle {nh:#x}");
-            if hv != 0 {
-                assert_eq!(nh, hv, "an updated state keeps its handle");
-            } else {
-                assert!(!self.slots[s].live(nh), "a new state got a live handle");
-            }
-            let snap = snapshot(self.slots[s].inst());
-            self.remember(s, nh, snap);
-        }
-    }
-
-    fn remember(&mut self, s: usize, h: usize, snap: Snapshot) {
-        let slot = &mut self.slots[s];
-        slot.states.retain(|(x, _)| *x != h);
-        slot.states.push((h, snap));
-        if slot.states.len() > 8 {
-            let (old, _) = slot.states.remove(0);
-            let mut p = old as fmi3FMUState;
-            // SAFETY: live instance and state.
-            let st = unsafe { f3::fmi3FreeFMUState(slot.c, &mut p) };
-            assert_eq!(st, S_OK);
-        }
-    }
-
-    fn serialize(&mut self, s: usize, inp: &mut Input) {
-        let (mut var, swap) = self.handle(s, inp);
-        let h = if swap {
-            &mut var as *mut fmi3FMUState as fmi3FMUState
-        } else {
-            var
-        };
-        let hv = h as usize;
-        let live = self.slots[s].live(hv);
-        let z = inp.u8();
-        let n = match z % 8 {
-            0 => 0,
-            1 => SIZE - 1,
-            2 => SIZE + 7,
-            3 => usize::from(inp.u8()),
-            _ => SIZE,
-        };
-        let null_buf = z & 0x80 != 0;
-        let mut buf = vec![0x5Au8; n];
-        let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-            f3::fmi3SerializeFMUState(c, h, arr_mut(&mut buf, null_buf), n)
-        });
-        assert_eq!(
-            st == S_OK,
-            live && n >= SIZE && !null_buf,
-            "fmi3SerializeFMUState status {st}"
-        );
-        if st == S_OK {
-            let e = self.slots[s].snapshot_of(hv).unwrap();
-            assert_eq!(&buf[..SIZE], &snap_bytes(&e)[..], "serialized bytes");
-            assert!(
-                buf[SIZE..].iter().all(|&b| b == 0x5A),
-                "wrote past the state"
-            );
-            if let Err(e) = self.slots[s].inst().decode_state(&buf[..SIZE]) {
-                panic!("fmi3SerializeFMUState wrote a state that does not deserialize: {e}");
-            }
-            buf.truncate(SIZE);
-            if self.blobs.len() >= 6 {
-                self.blobs.remove(0);
-            }
-            self.blobs.push(buf);
-        }
-    }
-
-    fn deserialize(&mut self, s: usize, inp: &mut Input) {
-        let b = inp.u8();
-        let mut bytes: Vec<u8> = match b % 4 {
-            0 => {
-                let n = usize::from(inp.u8());
-                (0..n).map(|_| inp.u8()).collect()
-            }
-            1 => vec![0; SIZE],
-            _ if !self.blobs.is_empty() => {
-                self.blobs[usize::from(inp.u8()) % self.blobs.len()].clone()
-            }
-            _ => vec![],
-        };
-        if b & 0x10 != 0 && !bytes.is_empty() {
-            let at = usize::from(inp.u8()) % bytes.len();
-            bytes[at] ^= inp.u8() | 1;
-        }
-        let null_buf = b & 0x20 != 0;
-        let null_ptr = b & 0x40 != 0;
-        let (mut h, by_value): (fmi3FMUState, bool) = if b & 0x80 != 0 {
-            self.handle(s, inp)
-        } else {
-            (null_mut(), false)
-        };
-        let hv = h as usize;
-        let live = self.slots[s].live(hv);
-        let n = bytes.len();
-        let p: *mut fmi3FMUState = if null_ptr {
-            null_mut()
-        } else if by_value {
-            h as *mut fmi3FMUState
-        } else {
-            &mut h
-        };
-        let (st, _, _) = self.call(s, F::FmuState, None, |c| unsafe {
-            f3::fmi3DeserializeFMUState(c, arr(&bytes, null_buf), n, p)
-        });
-        let decoded = self.slots[s]
-            .inst()
-            .decode_state(if null_buf { &[] } else { &bytes });
-        if null_ptr || (null_buf && n > 0) {
-            assert_eq!(st, S_ERROR);
-        } else {
-            let ok = decoded.is_ok() && (hv == 0 || live);
-            assert_eq!(
-                st == S_OK,
-                ok,
-                "fmi3DeserializeFMUState status {st} ({decoded:?})"
-            );
-        }
-        if st == S_OK {
-            let snap = decoded.unwrap();
-            // Independently of the decoder: a state it accepts is of this instance's interface,
-            // in a state of that interface FMI 3.0 has, with finite data, from an FMI 3.0 FMU
-            // (the token, not the FMI 2.0 GUID).
-            assert_eq!(
-                snap.kind, self.slots[s].kind,
-                "a state of the other interface"
-            );
-            assert!(snap.mode.belongs_to(snap.kind) && snap.mode != Mode::Fatal);
-            assert!(!matches!(snap.mode, Mode::StepFailed | Mode::StepCanceled));
-            assert!(snap.time.is_finite() && snap.stop_time.unwrap_or(0.0).is_finite());
-            assert!(
-                state::decode::<Damper>(&bytes, &hydraulic_damper::guid()).is_err(),
-                "an FMI 3.0 state that also decodes as an FMI 2.0 one"
-            );
-            let nh = h as usize;
-            assert!(nh != 0 && nh.is_multiple_of(16));
-            if hv != 0 {
-                assert_eq!(nh, hv);
-            }
-            let again = snap_bytes(&snap);
-            let back = state::decode::<Damper>(&again, token()).expect("re-encoded state decodes");
-            assert_eq!(snap_bytes(&back), again, "decode/encode round trip");
-            self.remember(s, nh, snap);
-        }
-    }
-
     /// Rewrites a field of a stored blob and fixes its checksum, to get past the checksum into
     /// the value checks (the frame of fmi2/state.rs: 50 kind, 51 mode, 52 time, 60 stop flag,
     /// 61 stop time, then the model's bytes; offsets into the model part are drawn, not fixed).
     fn tamper(&mut self, inp: &mut Input) {
-        if self.blobs.is_empty() {
+        let Some(mut b) = self.core.blob_to_tamper(inp) else {
             return;
-        }
-        let k = usize::from(inp.u8()) % self.blobs.len();
-        let mut b = self.blobs[k].clone();
+        };
         let body = SIZE - 8;
         const H: usize = state::HEADER;
         let model_len = body - H;
@@ -1621,18 +1027,13 @@ impl Harness {
                 b[at..at + 4].copy_from_slice(&inp.i32().to_le_bytes());
             }
         }
-        let sum = fnv1a64(&b[..body]);
-        b[body..].copy_from_slice(&sum.to_le_bytes());
-        self.blobs.push(b);
-        if self.blobs.len() > 6 {
-            self.blobs.remove(0);
-        }
+        self.core.keep_tampered(b);
     }
 
     fn directional(&mut self, s: usize, inp: &mut Input) {
         let (nu, nk, np) = (inp.len(), inp.len(), inp.u8());
-        let unk = Self::vrs(inp, nu);
-        let kn = Self::vrs(inp, nk);
+        let unk = inp.vrs(nu);
+        let kn = inp.vrs(nk);
         let seed: Vec<f64> = (0..nk).map(|_| inp.f64()).collect();
         let bad_n = np == 5;
         let mut out = vec![f64::NAN; nu + 1];
@@ -1653,12 +1054,7 @@ impl Harness {
             assert_eq!(st, S_ERROR);
         }
         if st == S_OK {
-            for (&vr, &x) in unk.iter().zip(&out) {
-                assert!(
-                    x.is_finite(),
-                    "fmi3GetDirectionalDerivative: vr {vr} = {x} with fmi3OK"
-                );
-            }
+            oracle::check_finite("fmi3GetDirectionalDerivative", &unk, &out, "fmi3");
         }
     }
 
@@ -1666,8 +1062,8 @@ impl Harness {
     /// derivative: sensitivity_j = Σ_i seed_i ∂unknown_i/∂known_j.
     fn adjoint(&mut self, s: usize, inp: &mut Input) {
         let (nu, nk, np) = (inp.len(), inp.len(), inp.u8());
-        let unk = Self::vrs(inp, nu);
-        let kn = Self::vrs(inp, nk);
+        let unk = inp.vrs(nu);
+        let kn = inp.vrs(nk);
         let seed: Vec<f64> = (0..nu).map(|_| inp.f64()).collect();
         let bad_n = np == 5;
         let mut out = vec![f64::NAN; nk + 1];
@@ -1727,14 +1123,8 @@ impl Harness {
     }
 
     fn do_step(&mut self, s: usize, inp: &mut Input) {
-        let sel = inp.u8();
-        let time = self.slots[s].inst().time();
-        let t = if sel.is_multiple_of(4) {
-            inp.f64()
-        } else {
-            time
-        };
-        let h = inp.f64();
+        let time = self.core.slots[s].inst().time();
+        let (sel, t, h) = step_args(inp, time);
         let which_null = (sel >> 4) % 8; // 1..=4: one output pointer NULL
         let (mut ev, mut term, mut early) = (OutBool::new(), OutBool::new(), OutBool::new());
         let mut last = f64::NAN;
@@ -1770,10 +1160,15 @@ impl Harness {
             assert_eq!(st, S_ERROR, "fmi3DoStep with a NULL output pointer");
             return;
         }
-        let now = self.slots[s].inst().time();
+        let now = self.core.slots[s].inst().time();
         if st == S_OK {
-            assert!(h >= 0.0 && h.is_finite() && t.is_finite());
-            assert_eq!(now.to_bits(), (t + h).to_bits(), "time after fmi3DoStep");
+            oracle::check_step(
+                "fmi3DoStep",
+                self.core.slots[s].inst(),
+                t,
+                h,
+                m0.model.energy,
+            );
             assert_eq!(
                 last.to_bits(),
                 now.to_bits(),
@@ -1787,12 +1182,6 @@ impl Harness {
             assert!(
                 !early.get("earlyReturn"),
                 "earlyReturn that was not allowed"
-            );
-            let e0 = m0.model.energy;
-            let e1 = self.slots[s].inst().model().energy;
-            assert!(
-                e1 >= e0,
-                "dissipated energy decreased: {e0} -> {e1} over {h} s"
             );
         } else if st == S_ERROR {
             // Whether refused or failed: the FMU's time is unchanged and reported as such.
@@ -1814,7 +1203,7 @@ impl Harness {
 
     fn output_derivatives(&mut self, s: usize, inp: &mut Input) {
         let (n, np) = (inp.len(), inp.u8());
-        let vrs = Self::vrs(inp, n);
+        let vrs = inp.vrs(n);
         let ord: Vec<i32> = (0..n).map(|_| inp.i32()).collect();
         let nv = Self::n_values(inp, n);
         let mut out = vec![f64::NAN; nv.max(n)];
@@ -1902,11 +1291,7 @@ impl Harness {
             if v[4] {
                 assert!(next.is_finite());
             }
-            let m = self.slots[s].inst().model();
-            assert_eq!(
-                m.valve, m.reported_valve,
-                "an event update left an event unreported"
-            );
+            oracle::check_event_reported(self.core.slots[s].inst());
         }
     }
 
@@ -1951,17 +1336,12 @@ impl Harness {
                 }
             }
             4 => {
-                let now = self.slots[s].inst().time();
-                let t = match sel & 0x30 {
-                    0x00 => inp.f64(),
-                    0x10 => now + inp.f64(),
-                    _ => now + 1e-3,
-                };
+                let now = self.core.slots[s].inst().time();
+                let t = set_time_arg(inp, sel, now);
                 let (st, _, _) =
                     self.call(s, F::SetTime, None, |c| unsafe { f3::fmi3SetTime(c, t) });
                 if st == S_OK {
-                    assert!(t.is_finite(), "fmi3SetTime({t}) accepted");
-                    assert_eq!(self.slots[s].inst().time().to_bits(), t.to_bits());
+                    oracle::check_set_time("fmi3SetTime", self.core.slots[s].inst(), t);
                 }
             }
             5 => {
@@ -1977,7 +1357,7 @@ impl Harness {
                 }
                 if st == S_OK {
                     let mut got = vec![0.0; nx];
-                    self.slots[s].inst().model().get_states(&mut got);
+                    self.core.slots[s].inst().model().get_states(&mut got);
                     for (a, b) in x.iter().zip(&got) {
                         assert!(a.is_finite(), "fmi3SetContinuousStates accepted {a}");
                         assert_eq!(a.to_bits(), b.to_bits(), "state not set as given");
@@ -2025,7 +1405,7 @@ impl Harness {
                         }
                         7 => {
                             let mut x = vec![0.0; nx];
-                            self.slots[s].inst().model().get_states(&mut x);
+                            self.core.slots[s].inst().model().get_states(&mut x);
                             assert_eq!(out, x, "fmi3GetContinuousStates");
                         }
                         8 => {
@@ -2203,26 +1583,62 @@ impl Harness {
     }
 }
 
-impl Input<'_> {
-    fn u16(&mut self) -> u16 {
-        u16::from_le_bytes(self.bytes())
+impl StateAbi for Harness {
+    type Env = Env;
+    const NAMES: StateNames = StateNames {
+        get: "fmi3GetFMUState",
+        set: "fmi3SetFMUState",
+        free: "fmi3FreeFMUState",
+        size: "fmi3SerializedFMUStateSize",
+        serialize: "fmi3SerializeFMUState",
+        deserialize: "fmi3DeserializeFMUState",
+    };
+    const FREE_NULL_POINTER: u32 = S_ERROR;
+    fn core(&self) -> &Core<Env> {
+        &self.core
     }
-}
-
-impl Drop for Harness {
-    fn drop(&mut self) {
-        for s in 0..2 {
-            self.free_instance(s);
-        }
+    fn core_mut(&mut self) -> &mut Core<Env> {
+        &mut self.core
+    }
+    fn token() -> &'static str {
+        token()
+    }
+    fn state_call(&mut self, s: usize, body: impl FnOnce(Component) -> u32) -> u32 {
+        self.call(s, F::FmuState, None, body).0
+    }
+    unsafe fn get(c: Component, p: *mut Handle) -> u32 {
+        f3::fmi3GetFMUState(c, p)
+    }
+    unsafe fn set(c: Component, h: Handle) -> u32 {
+        f3::fmi3SetFMUState(c, h)
+    }
+    unsafe fn free(c: Component, p: *mut Handle) -> u32 {
+        f3::fmi3FreeFMUState(c, p)
+    }
+    unsafe fn size(c: Component, h: Handle, n: *mut usize) -> u32 {
+        f3::fmi3SerializedFMUStateSize(c, h, n)
+    }
+    unsafe fn serialize(c: Component, h: Handle, buf: *mut u8, n: usize) -> u32 {
+        f3::fmi3SerializeFMUState(c, h, buf, n)
+    }
+    unsafe fn deserialize(c: Component, buf: *const u8, n: usize, p: *mut Handle) -> u32 {
+        f3::fmi3DeserializeFMUState(c, buf, n, p)
+    }
+    /// A state FMI 3.0 accepts is in a state FMI 3.0 has, and comes from an FMI 3.0 FMU (the
+    /// token, not the FMI 2.0 GUID).
+    fn check_deserialized(snap: &Snapshot, bytes: &[u8]) {
+        assert!(!matches!(snap.mode, Mode::StepFailed | Mode::StepCanceled));
+        assert!(
+            state::decode::<Damper>(bytes, &hydraulic_damper_fuzz::fmu::guid()).is_err(),
+            "an FMI 3.0 state that also decodes as an FMI 2.0 one"
+        );
     }
 }
 
 fuzz_target!(|data: &[u8]| {
     let mut h = Harness::new();
-    let mut inp = Input { data, pos: 0 };
-    let mut ops = 0;
-    while inp.more() && ops < 256 {
-        h.step(&mut inp);
-        ops += 1;
-    }
+    run(data, vr_pool(), 250, |inp| {
+        h.step(inp);
+        true
+    });
 });
