@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes the hand-made seed corpus of the call_sequence target (fuzz/corpus/call_sequence/).
 
-Byte format (see fuzz_targets/call_sequence.rs): an op byte (op = b % 32, instance slot =
+Byte format (see fuzz_targets/call_sequence.rs and the shared decoder fuzz/src/input.rs): an op byte (op = b % 32, instance slot =
 (b >> 5) & 1, bit 6: an instance made on demand is Model Exchange) followed by that op's
 argument bytes. Reals are a selector byte (an index into
 REALS, or raw bits), value references an index into VRS, lengths a byte % 5.

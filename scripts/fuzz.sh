@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Bounded run of the call-sequence fuzzers (cargo-fuzz / libFuzzer, AddressSanitizer) of the
-# FMU's C ABI: call_sequence drives the fmi2* functions, call_sequence3 the fmi3* ones.
+# FMU's C ABI: call_sequence drives the fmi2* functions, call_sequence3 the fmi3* ones (both on
+# the shared harness in fuzz/src/, see docs/robustness.md).
 # Usage: scripts/fuzz.sh [seconds=30] [target=both] [extra libFuzzer args]
 # Without a target (or with "both") the two targets share the time: call_sequence gets
 # seconds - seconds/2, call_sequence3 seconds/2 (scripts/test.sh: `fuzz.sh 30` = 15 s + 15 s).
