@@ -15,7 +15,11 @@ R = {"0": 0, "0.01": 7, "0.05": 8, "0.3": 10, "-0.3": 11, "10": 13, "1e3": 15, "
      "max": 21, "subn": 24, "nan": 27, "inf": 29, "-0.6047": 32, "1e-3": 5, "797.18": 35,
      "1.5": 45, "1e-9": 47}
 V = {1: 0, 2: 1, 10: 2, 11: 3, 12: 4, 13: 5, 16: 8, 17: 9, 18: 10, 19: 11, 100: 12, 101: 13,
-     104: 16, 110: 22, 111: 23, 113: 25, 200: 28, 202: 30, 0: 31, 0xDEAD: 39}
+     104: 16, 110: 22, 111: 23, 113: 25, 200: 28, 202: 30, 0: 31, 0xDEAD: 39,
+     3: 2,
+     # the optional terms of docs/model.md D16-D18 (appended to VRS)
+     21: 56, 22: 57, 130: 58, 131: 59, 132: 60, 133: 61, 134: 62, 135: 63, 140: 64, 141: 65,
+     142: 66, 143: 67, 144: 68}
 
 QUICK_INIT = [30, R["0"], R["0"], 0]
 OUTPUTS = [8, 4, 0, V[10], V[11], V[12], V[19]]
@@ -57,7 +61,7 @@ def me(sel, n=0):
     """op 27: Model Exchange function sel % 11 (0 EnterEventMode, 1 NewDiscreteStates,
     2 EnterContinuousTimeMode, 3 CompletedIntegratorStep, 4 SetTime, 5 SetContinuousStates,
     6 GetEventIndicators, 7 GetContinuousStates, 8 GetDerivatives, 9 GetNominals, 10 CancelStep);
-    n: the array length byte (% 4)."""
+    n: the array length byte (% 4, plus 4 with bit 7: 0x84 is the 4 event indicators)."""
     return [27, sel, n]
 
 
@@ -87,6 +91,22 @@ seeds.update({
     + [31, R["-0.6047"], R["1e300"], 31, R["0"], R["max"]] + ME_READS
     + me(4, 0) + [R["max"]] + me(0x15, 0) + [R["max"]] + me(5, 1) + [R["inf"]]
     + me(5, 1) + [R["max"]] + ME_READS + me(0) + me(1) + OUTPUTS,
+    # the optional terms (D16-D18): low-speed damping, friction, the rebound stop on, inputs
+    # past the stop, f_fric and f_stop, a step; tampered u_orifice (NaN), c_ls_rebound (-1)
+    # and contact (2) in a serialized state, each refused by deserialization
+    "optional_terms": [12, 4, 0, V[130], V[134], V[135], V[141], R["797.18"], R["10"],
+                       R["0.01"], R["0.05"], 14, 1, 0, V[140], 1] + QUICK_INIT
+    + [31, R["0.3"], R["0.05"], 8, 3, 0, V[21], V[22], V[10], 26, 1, R["1e-3"]]
+    + [16, 2, 20, 5, 0, 4, 22, 0, 0x81, 10, R["nan"], 21, 2, 1, 7,
+       22, 0, 0x81, 0, 3, 21, 2, 2, 7, 22, 0, 0x81, 12, 0, 2, 21, 2, 3],
+    # u_orifice's input derivatives: 0 and -0 accepted (held over a step, D18), 0.3 refused
+    "u_orifice_held": [24, 2, 0, V[3], V[3], 1, 2, R["0"], 1, 24, 1, 0, V[3], 1, R["0.3"]],
+    # ME with the rebound stop: the four event indicators, a contact reported by the event
+    # update, the indicators again; on slot 1 the indicators without end stops (all constant)
+    "me_end_stops": [ME + 12, 1, 0, V[141], R["0.05"], 14, 1, 0, V[140], 1] + ME_INIT_CT
+    + [31, R["0.3"], R["0.01"]] + me(6, 0x84) + me(0) + me(1) + me(2) + me(6, 0x84) + OUTPUTS
+    + me(8, 1) + [16, 2, 20, 5, 0, 4, 21, 2, 0]
+    + [32 + ME + 30, R["0"], R["0"], 2, 32 + 27, 6, 0x84],
 })
 
 OUT.mkdir(parents=True, exist_ok=True)

@@ -34,7 +34,7 @@ use std::ptr::{null, null_mut};
 
 use fmi_sys::fmi2::*;
 use hydraulic_damper_fuzz::fmu::{
-    ffi, state, variables, Causality, Instance, Kind, Mode, Type, Variability,
+    ffi, state, variables, Causality, Instance, Kind, Mode, Params, Type, Variability,
 };
 use hydraulic_damper_fuzz::fmu_state::{self, StateAbi, StateNames};
 use hydraulic_damper_fuzz::input::{arr, arr_mut, run, set_time_arg, step_args, Input};
@@ -164,6 +164,20 @@ const VRS: &[u32] = &[
     210,
     211,
     212,
+    // The outputs, parameters and switch of the optional terms (docs/model.md D16-D18).
+    21,
+    22,
+    130,
+    131,
+    132,
+    133,
+    134,
+    135,
+    140,
+    141,
+    142,
+    143,
+    144,
 ];
 
 // ---- the oracle: FMI 2.0 CS and ME state machines --------------------------------------------
@@ -337,7 +351,43 @@ fn key(i: &Instance) -> Vec<u64> {
     if !m.tracking {
         v.push(m.valve as u32 as u64);
     }
+    // After the valve (so that REPORTED_VALVE_AT stays): the parameters of the relief settings
+    // (D15) and of the optional terms (D16-D18), the input u_orifice, and the end-stop contact
+    // (a discrete state like the valve: in the key once it no longer tracks s_rel).
+    v.extend(newer_reals(p).iter().map(|x| x.to_bits()));
+    v.push(p.relief_setting as u32 as u64);
+    v.push(u64::from(p.stops));
+    v.push(m.reported_stop as u32 as u64);
+    if !m.tracking {
+        v.push(m.stop as u32 as u64);
+    }
     v
+}
+
+/// The Real parameters of the relief settings (docs/model.md D15) and of the optional terms
+/// (D16-D18), and the input u_orifice (D18), which it stores with the parameters.
+fn newer_reals(p: &Params) -> [f64; 19] {
+    [
+        p.p_relief_rebound,
+        p.p_relief_compression,
+        p.f_relief_rebound,
+        p.f_relief_compression,
+        p.a1_scale_rebound,
+        p.a1_scale_compression,
+        p.a2_scale_rebound,
+        p.a2_scale_compression,
+        p.c_ls_rebound,
+        p.c_ls_compression,
+        p.c_hs_rebound,
+        p.c_hs_compression,
+        p.f_friction,
+        p.v_friction,
+        p.s_rebound_stop,
+        p.s_bump_stop,
+        p.k_stop,
+        p.k3_stop,
+        p.u_orifice,
+    ]
 }
 
 fn model_finite(i: &Instance) -> bool {
@@ -357,12 +407,17 @@ fn model_finite(i: &Instance) -> bool {
     let params = [
         p.rho, p.cd1, p.cd2, p.a_p, p.a_r, p.a1, p.a2, p.gamma, p.v0, p.p0, p.nu, p.k, p.m, p.x_i,
     ];
+    // The relief settings (D15) and the optional terms (D16-D18).
+    let newer = newer_reals(p);
     mode_independent
         .iter()
         .chain(&params)
+        .chain(&newer)
         .all(|x| x.is_finite())
         && (-1..=1).contains(&m.valve)
         && (-1..=1).contains(&m.reported_valve)
+        && (-1..=1).contains(&m.stop)
+        && (-1..=1).contains(&m.reported_stop)
 }
 
 /// Bugs found by this fuzzer and reported (reproducers in fuzz/regressions/call_sequence/).
@@ -658,7 +713,7 @@ impl Harness {
         match op {
             2 => {
                 let on = inp.u8();
-                let n = inp.len();
+                let n = inp.count();
                 let names = oracle::debug_categories(inp, n, "%s%n", log_categories().len() - 1);
                 let ptrs: Vec<fmi2String> = names
                     .iter()
@@ -710,7 +765,7 @@ impl Harness {
             }
             8 => self.get_real(s, inp),
             9 => {
-                let (n, np) = (inp.len(), inp.u8());
+                let (n, np) = (inp.count(), inp.u8());
                 let vrs = inp.vrs(n);
                 let mut out = vec![i32::MIN + 7; n];
                 let (st, _, _) = self.call(s, F::GetX, None, |c| unsafe {
@@ -735,7 +790,7 @@ impl Harness {
                 }
             }
             10 => {
-                let (n, np) = (inp.len(), inp.u8());
+                let (n, np) = (inp.count(), inp.u8());
                 let vrs = inp.vrs(n);
                 let mut out = vec![-5; n];
                 let (st, _, _) = self.call(s, F::GetX, None, |c| unsafe {
@@ -750,6 +805,7 @@ impl Harness {
                         let want = match vr {
                             111 => p.relief,
                             116 => p.relief_split,
+                            140 => p.stops,
                             _ => panic!("fmi2GetBoolean OK for vr {vr}"),
                         };
                         assert_eq!(x, fmi2Boolean::from(want), "Boolean vr {vr}");
@@ -757,7 +813,7 @@ impl Harness {
                 }
             }
             11 => {
-                let (n, np) = (inp.len(), inp.u8());
+                let (n, np) = (inp.count(), inp.u8());
                 let vrs = inp.vrs(n);
                 let mut out: Vec<fmi2String> = vec![null(); n];
                 let (st, _, _) = self.call(s, F::GetX, None, |c| unsafe {
@@ -769,7 +825,7 @@ impl Harness {
             }
             12 => self.set_real(s, inp),
             13 => {
-                let (n, np) = (inp.len(), inp.u8());
+                let (n, np) = (inp.count(), inp.u8());
                 let vrs = inp.vrs(n);
                 let vals: Vec<i32> = (0..n).map(|_| inp.i32()).collect();
                 let (st, _, _) = self.call(s, F::SetOther, None, |c| unsafe {
@@ -799,7 +855,7 @@ impl Harness {
                 }
             }
             14 => {
-                let (n, np) = (inp.len(), inp.u8());
+                let (n, np) = (inp.count(), inp.u8());
                 let vrs = inp.vrs(n);
                 let vals: Vec<i32> = (0..n).map(|_| inp.i32()).collect();
                 let (st, _, _) = self.call(s, F::SetOther, None, |c| unsafe {
@@ -817,6 +873,7 @@ impl Harness {
                         let got = match vr {
                             111 => p.relief,
                             116 => p.relief_split,
+                            140 => p.stops,
                             _ => panic!("fmi2SetBoolean OK for vr {vr}"),
                         };
                         assert_eq!(got, x != 0, "Boolean vr {vr} not stored as given");
@@ -824,7 +881,7 @@ impl Harness {
                 }
             }
             15 => {
-                let (n, np) = (inp.len(), inp.u8());
+                let (n, np) = (inp.count(), inp.u8());
                 let vrs = inp.vrs(n);
                 let strs: Vec<CString> = (0..n).map(|_| inp.text()).collect();
                 let ptrs: Vec<fmi2String> = strs
@@ -853,7 +910,7 @@ impl Harness {
             21 => fmu_state::deserialize(self, s, inp),
             23 => self.directional(s, inp),
             24 => {
-                let (n, np) = (inp.len(), inp.u8());
+                let (n, np) = (inp.count(), inp.u8());
                 let vrs = inp.vrs(n);
                 let ord: Vec<i32> = (0..n).map(|_| inp.i32()).collect();
                 let vals: Vec<f64> = (0..n).map(|_| inp.f64()).collect();
@@ -872,7 +929,12 @@ impl Harness {
                 if st == S_OK {
                     let m = *self.core.slots[s].inst().model();
                     for ((&vr, &o), &x) in vrs.iter().zip(&ord).zip(&vals) {
-                        assert!(vr == 1 || vr == 2, "input derivative accepted for vr {vr}");
+                        // u_orifice (vr 3) is held over a step (docs/model.md D18): only a
+                        // derivative of 0 is accepted, and nothing is stored.
+                        assert!(
+                            vr == 1 || vr == 2 || (vr == 3 && x == 0.0),
+                            "input derivative {x} accepted for vr {vr}"
+                        );
                         assert!(o == 1 || o == 2, "order {o} accepted");
                         assert!(x.is_finite(), "non-finite derivative {x} accepted");
                     }
@@ -882,6 +944,7 @@ impl Harness {
                             .iter()
                             .zip(&ord[k + 1..])
                             .any(|(&v2, &o2)| v2 == vr && o2 == o)
+                            || vr == 3
                         {
                             continue;
                         }
@@ -891,7 +954,7 @@ impl Harness {
                 }
             }
             25 => {
-                let (n, np) = (inp.len(), inp.u8());
+                let (n, np) = (inp.count(), inp.u8());
                 let vrs = inp.vrs(n);
                 let ord: Vec<i32> = (0..n).map(|_| inp.i32()).collect();
                 let mut out = vec![f64::NAN; n];
@@ -972,7 +1035,7 @@ impl Harness {
     }
 
     fn get_real(&mut self, s: usize, inp: &mut Input) {
-        let (n, np) = (inp.len(), inp.u8());
+        let (n, np) = (inp.count(), inp.u8());
         let vrs = inp.vrs(n);
         let mut out = vec![-7.25e100; n];
         let (st, _, _) = self.call(s, F::GetX, None, |c| unsafe {
@@ -1008,7 +1071,7 @@ impl Harness {
     }
 
     fn set_real(&mut self, s: usize, inp: &mut Input) {
-        let (n, np) = (inp.len(), inp.u8());
+        let (n, np) = (inp.count(), inp.u8());
         let vrs = inp.vrs(n);
         let vals: Vec<f64> = (0..n).map(|_| inp.f64()).collect();
         self.set_real_checked(s, &vrs, &vals, np);
@@ -1130,6 +1193,22 @@ impl Harness {
         const _: () = assert!(U + 8 + 8 == SIZE);
         match sel % 8 {
             0 => b[51] = inp.u8() % 11,
+            // Bit 7: a real of the optional terms (D16-D18), the `stops` flag or the contact.
+            1 if sel & 0x80 != 0 => match usize::from(inp.u8()) % 13 {
+                k @ 0..=5 => {
+                    b[EXT + 8 * k..EXT + 8 * k + 8].copy_from_slice(&inp.f64().to_le_bytes())
+                }
+                k @ 6..=9 => {
+                    let at = STOPS + 9 + 8 * (k - 6);
+                    b[at..at + 8].copy_from_slice(&inp.f64().to_le_bytes());
+                }
+                10 => b[U..U + 8].copy_from_slice(&inp.f64().to_le_bytes()),
+                11 => b[STOPS + 8] = inp.u8() % 3,
+                _ => {
+                    let at = if inp.u8() & 1 == 0 { STOPS } else { STOPS + 4 };
+                    b[at..at + 4].copy_from_slice(&inp.i32().to_le_bytes());
+                }
+            },
             1 => {
                 let k = usize::from(inp.u8()) % 23;
                 if k == 22 {
@@ -1227,8 +1306,10 @@ impl Harness {
     fn me_call(&mut self, s: usize, inp: &mut Input) {
         let sel = inp.u8();
         let null_ptr = sel & 0x80 != 0;
-        // Array lengths around the model's (1 state, 2 event indicators).
-        let n = usize::from(inp.u8() % 4);
+        // Array lengths around the model's (1 state; 4 event indicators: the two valves and,
+        // docs/model.md D17, the two end stops): 0-3, plus 4 with bit 7 of the length byte.
+        let nb = inp.u8();
+        let n = usize::from(nb % 4) + if nb & 0x80 != 0 { 4 } else { 0 };
         match sel % 11 {
             0 => {
                 self.call(s, F::EnterEventMode, Some(Mode::EventMode), |c| unsafe {
@@ -1295,7 +1376,7 @@ impl Harness {
             }
             k @ 6..=9 => {
                 let (f, want) = match k {
-                    6 => (F::GetEventIndicators, 2),
+                    6 => (F::GetEventIndicators, 4),
                     7 => (F::GetContinuousStates, 1),
                     8 => (F::GetDerivatives, 1),
                     _ => (F::GetNominals, 1),
@@ -1336,9 +1417,16 @@ impl Harness {
                         }
                         9 => assert!(out[0] > 0.0, "nominal {} must be > 0", out[0]),
                         _ => {
-                            // Without relief valves the indicators are constant and nonzero.
+                            // Without relief valves the valve indicators are constant and nonzero;
+                            // without end stops the stop indicators are 1 (D17).
                             if !m.params.relief {
-                                assert!(out.iter().all(|&z| z != 0.0));
+                                assert!(out[..2].iter().all(|&z| z != 0.0));
+                            }
+                            if !m.params.stops {
+                                assert!(
+                                    out[2..].iter().all(|&z| z == 1.0),
+                                    "end-stop indicators without end stops: {out:?}"
+                                );
                             }
                         }
                     }
@@ -1354,7 +1442,7 @@ impl Harness {
     }
 
     fn directional(&mut self, s: usize, inp: &mut Input) {
-        let (nu, nk, np) = (inp.len(), inp.len(), inp.u8());
+        let (nu, nk, np) = (inp.count(), inp.count(), inp.u8());
         let unk = inp.vrs(nu);
         let kn = inp.vrs(nk);
         let dk: Vec<f64> = (0..nk).map(|_| inp.f64()).collect();

@@ -54,7 +54,7 @@ use hydraulic_damper_fuzz::oracle::{
 use hydraulic_damper_fuzz::slots::{self, Component, Core, Handle};
 use libfuzzer_sys::fuzz_target;
 
-const INFO: &ModelInfo = &<Damper as Model>::INFO;
+const INFO: &ModelInfo = <Damper as Model>::INFO;
 
 fn token() -> &'static str {
     static T: std::sync::OnceLock<String> = std::sync::OnceLock::new();
@@ -480,8 +480,6 @@ impl Harness {
     }
 
     /// One call of class `f` on slot `s` with the generic checks; `next_ok`: the state after
-
-    /// One call of class `f` on slot `s` with the generic checks; `next_ok`: the state after
     /// success (None: unchanged). Returns the status, the state before and the data before.
     fn call(
         &mut self,
@@ -670,7 +668,7 @@ impl Harness {
 
     fn set_debug_logging(&mut self, s: usize, inp: &mut Input) {
         let on = inp.u8();
-        let n = inp.len();
+        let n = inp.count();
         let names = oracle::debug_categories(inp, n, "#%s", log_categories().len());
         let ptrs: Vec<fmi3String> = names
             .iter()
@@ -701,7 +699,7 @@ impl Harness {
     }
 
     fn get_float64(&mut self, s: usize, inp: &mut Input) {
-        let (n, np) = (inp.len(), inp.u8());
+        let (n, np) = (inp.count(), inp.u8());
         let vrs = inp.vrs(n);
         let nv = Self::n_values(inp, n);
         self.get_float64_checked(s, &vrs, np, nv.wrapping_sub(n));
@@ -749,7 +747,7 @@ impl Harness {
     }
 
     fn set_float64(&mut self, s: usize, inp: &mut Input) {
-        let (n, np) = (inp.len(), inp.u8());
+        let (n, np) = (inp.count(), inp.u8());
         let vrs = inp.vrs(n);
         let vals: Vec<f64> = (0..n).map(|_| inp.f64()).collect();
         self.set_float64_checked(s, &vrs, &vals, np);
@@ -805,7 +803,7 @@ impl Harness {
     }
 
     fn get_int_bool(&mut self, s: usize, inp: &mut Input, boolean: bool) {
-        let (n, np) = (inp.len(), inp.u8());
+        let (n, np) = (inp.count(), inp.u8());
         let vrs = inp.vrs(n);
         let nv = Self::n_values(inp, n);
         let mut ints = vec![i32::MIN + 7; nv.max(n)];
@@ -843,7 +841,7 @@ impl Harness {
     }
 
     fn set_int_bool(&mut self, s: usize, inp: &mut Input, boolean: bool) {
-        let (n, np) = (inp.len(), inp.u8());
+        let (n, np) = (inp.count(), inp.u8());
         let vrs = inp.vrs(n);
         let ints: Vec<i32> = (0..n).map(|_| inp.i32()).collect();
         let bools: Vec<bool> = ints.iter().map(|&x| x & 1 != 0).collect();
@@ -1031,7 +1029,7 @@ impl Harness {
     }
 
     fn directional(&mut self, s: usize, inp: &mut Input) {
-        let (nu, nk, np) = (inp.len(), inp.len(), inp.u8());
+        let (nu, nk, np) = (inp.count(), inp.count(), inp.u8());
         let unk = inp.vrs(nu);
         let kn = inp.vrs(nk);
         let seed: Vec<f64> = (0..nk).map(|_| inp.f64()).collect();
@@ -1061,7 +1059,7 @@ impl Harness {
     /// fmi3GetAdjointDerivative, and when it succeeds, the same numbers from the directional
     /// derivative: sensitivity_j = Σ_i seed_i ∂unknown_i/∂known_j.
     fn adjoint(&mut self, s: usize, inp: &mut Input) {
-        let (nu, nk, np) = (inp.len(), inp.len(), inp.u8());
+        let (nu, nk, np) = (inp.count(), inp.count(), inp.u8());
         let unk = inp.vrs(nu);
         let kn = inp.vrs(nk);
         let seed: Vec<f64> = (0..nu).map(|_| inp.f64()).collect();
@@ -1202,7 +1200,7 @@ impl Harness {
     }
 
     fn output_derivatives(&mut self, s: usize, inp: &mut Input) {
-        let (n, np) = (inp.len(), inp.u8());
+        let (n, np) = (inp.count(), inp.u8());
         let vrs = inp.vrs(n);
         let ord: Vec<i32> = (0..n).map(|_| inp.i32()).collect();
         let nv = Self::n_values(inp, n);

@@ -15,7 +15,8 @@ pub use hydraulic_damper::fmi3::TIME_VR;
 /// The variable table types and the model trait.
 pub use hydraulic_damper::model::table::{Causality, ModelInfo, Type, Variability, Variable};
 pub use hydraulic_damper::model::Model;
-/// The damper's variable table (FMI 2.0 lookups by value reference).
+/// The damper's variable table (FMI 2.0 lookups by value reference) and its parameters.
+pub use hydraulic_damper::physics::Params;
 pub use hydraulic_damper::variables;
 /// The model, its instance type, the FMI 2.0 GUID and the FMI 3.0 instantiation token.
 pub use hydraulic_damper::{guid, instantiation_token, Damper, Instance};

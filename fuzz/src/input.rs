@@ -141,7 +141,7 @@ impl<'a> Input<'a> {
         (0..n).map(|_| self.vr()).collect()
     }
     /// 0..=4 elements.
-    pub fn len(&mut self) -> usize {
+    pub fn count(&mut self) -> usize {
         usize::from(self.u8() % 5)
     }
     /// A string of up to 24 bytes from the input (stops at NUL).

@@ -164,14 +164,19 @@ pub fn check_consistent<K>(f: impl Debug, kind: Kind, i: &Instance, o: &Observed
     );
 }
 
-/// Once the valve is a discrete state (not tracking v_rel, i.e. Model Exchange after
-/// initialization) it changes only at an event update, or when a state is restored or the
-/// instance reset (`may_change`: the call is one of those).
+/// Once the valve and the end-stop contact (D17) are discrete states (not tracking v_rel and
+/// s_rel, i.e. Model Exchange after initialization) they change only at an event update, or
+/// when a state is restored or the instance reset (`may_change`: the call is one of those).
 pub fn check_valve_discrete<K>(f: impl Debug, o: &Observed<K>, may_change: bool) {
     if !o.snap0.model.tracking && !o.snap1.model.tracking && !may_change {
         assert_eq!(
             o.snap0.model.valve, o.snap1.model.valve,
             "{f:?} (status {}) changed the discrete state valve outside an event update",
+            o.st
+        );
+        assert_eq!(
+            o.snap0.model.stop, o.snap1.model.stop,
+            "{f:?} (status {}) changed the discrete state stop (end-stop contact) outside an event update",
             o.st
         );
     }
@@ -245,12 +250,16 @@ pub fn check_set_time(name: &str, i: &Instance, t: f64) {
 }
 
 /// After a successful event update (fmi2NewDiscreteStates, fmi3UpdateDiscreteStates) the
-/// discrete state has been reported (no event pending).
+/// discrete states (the valve, the end-stop contact) have been reported (no event pending).
 pub fn check_event_reported(i: &Instance) {
     let m = i.model();
     assert_eq!(
         m.valve, m.reported_valve,
         "an event update left an event unreported"
+    );
+    assert_eq!(
+        m.stop, m.reported_stop,
+        "an event update left an end-stop contact event unreported"
     );
 }
 
