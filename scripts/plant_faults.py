@@ -2,7 +2,7 @@
 """Plant realistic single faults outside the Rust core, one at a time, and see which test catches each.
 
 Each fault is one textual replacement in one file of the rig (rig/quartercar), the KPIs, the roads,
-the vehicle FMU (vehicle-fmu/src, rebuilt), the SSP package (ssp/, scripts/ssp_tools.py, rebuilt)
+the vehicle FMUs (vehicle-fmu/src, fullcar-fmu/src, rebuilt), the SSP packages (ssp/, scripts/ssp_tools.py, rebuilt)
 or the presets (presets/, the package rebuilt). For every fault the script
 
 1. lays out a scratch copy of the repository at a fixed commit (``git archive``; default HEAD) in
@@ -11,7 +11,7 @@ or the presets (presets/, the package rebuilt). For every fault the script
    target/release, so that only the workspace's own crates are compiled there);
 2. with ``--tests-rev REV`` replaces tests/python by that revision's (the "before" run);
 3. applies the fault (the text must occur exactly once), rebuilds the FMUs and the SSP package
-   (``cargo run -p build-fmu --release``) when the fault is in vehicle-fmu/, ssp/ or presets/;
+   (``cargo run -p build-fmu --release``) when the fault is in vehicle-fmu/, fullcar-fmu/, ssp/ or presets/;
 4. runs the fault's test files with pytest ``-x`` and records the first failing test;
 5. puts the file back (and rebuilds again after a Rust or package fault).
 
@@ -50,6 +50,10 @@ PRESETS = [T + "test_presets.py", T + "test_vehicle_cli.py", T + "test_ssp.py", 
 RIG = [T + "test_rig_quartercar.py", T + "test_rig_me.py", T + "test_rig_implicit.py", T + "test_rig_fmi3.py",
        T + "test_vehicle.py", T + "test_vehicle_cli.py", T + "test_ssp.py", T + "test_independent_rig_params.py",
        T + "test_independent_kpis.py", T + "test_independent_ssp.py"]
+FULLCAR_SSP = [T + "test_ssp_fullcar.py"]
+FULLCAR_FMU = [T + "test_fullcar_body_fmu.py", T + "test_ssp_fullcar.py"]
+SEMIACTIVE = [T + "test_semiactive.py"]
+STUDIES = [T + "test_vehicle_studies.py"]
 DESELECT = "not claim and not paper_sweeps and not wheel_hop_points and not dask and not installed_rig"
 
 # name, what (one line), file, old text, new text, test files
@@ -115,8 +119,31 @@ FAULTS = [
      'name="V0"><ssv:Real value="0.00012"', 'name="V0"><ssv:Real value="0.000144"', PRESETS),
     ("ssp_tools_booleans", "ssp_tools: the bindings' Booleans read as false", "scripts/ssp_tools.py",
      'lambda s: s.strip().lower() == "true"', 'lambda s: s.strip().lower() == "1"', SSP),
+    # ---- the additions of issue 21: the full car as an SSP package, semi-active control, seed averaging
+    ("fullcar_ssd_swapped_forces", "FullCar.ssd: the front dampers' forces bound to each other's corner",
+     "ssp/FullCar.ssd",
+     '<ssd:Connection startElement="damper_FL" startConnector="f" endElement="body" endConnector="f_FL"/>\n'
+     '      <ssd:Connection startElement="body" startConnector="s_rel_FR" endElement="damper_FR" endConnector="s_rel"/>\n'
+     '      <ssd:Connection startElement="body" startConnector="v_rel_FR" endElement="damper_FR" endConnector="v_rel"/>\n'
+     '      <ssd:Connection startElement="damper_FR" startConnector="f" endElement="body" endConnector="f_FR"/>',
+     '<ssd:Connection startElement="damper_FL" startConnector="f" endElement="body" endConnector="f_FR"/>\n'
+     '      <ssd:Connection startElement="body" startConnector="s_rel_FR" endElement="damper_FR" endConnector="s_rel"/>\n'
+     '      <ssd:Connection startElement="body" startConnector="v_rel_FR" endElement="damper_FR" endConnector="v_rel"/>\n'
+     '      <ssd:Connection startElement="damper_FR" startConnector="f" endElement="body" endConnector="f_FL"/>',
+     FULLCAR_SSP),
+    ("fullcar_bump_mass_20pct", "full_car_bump.ssv: m_s 20 % high (documented 1400 kg)", "ssp/full_car_bump.ssv",
+     '<ssv:Parameter name="m_s"><ssv:Real value="1400.0"', '<ssv:Parameter name="m_s"><ssv:Real value="1680.0"',
+     FULLCAR_SSP),
+    ("fullcar_fmu_roll_travel", "FullCarBody: each corner's v_rel with the roll term's sign wrong",
+     "fullcar-fmu/src/model.rs", "v[j] = y[NQ] - c.x[j] * y[NQ + 1] + c.y[j] * y[NQ + 2] - y[NQ + 3 + j];",
+     "v[j] = y[NQ] - c.x[j] * y[NQ + 1] - c.y[j] * y[NQ + 2] - y[NQ + 3 + j];", FULLCAR_FMU),
+    ("skyhook_roll_sign", "semi-active: the body velocity at a corner with the roll term's sign wrong",
+     "rig/quartercar/vehicle_master.py", "vb = [zd - eq.x[j] * thd + eq.y[j] * phd for j in range(eq.nc)]",
+     "vb = [zd - eq.x[j] * thd - eq.y[j] * phd for j in range(eq.nc)]", SEMIACTIVE),
+    ("seed_std_ddof0", "seed averaging: the KPIs' standard deviation with ddof = 0 (documented ddof = 1)",
+     "rig/quartercar/vehicle_study.py", "float(np.std(x, ddof=1))", "float(np.std(x))", STUDIES),
 ]
-REBUILD = ("vehicle-fmu/", "ssp/", "presets/")
+REBUILD = ("vehicle-fmu/", "fullcar-fmu/", "ssp/", "presets/")
 
 
 def sh(cmd, cwd, timeout=None, env=None):
