@@ -16,8 +16,8 @@ FILES = {"psd": "vehicle_accel_psd.png", "speed": "vehicle_kpi_speed.png", "trad
          "event": "vehicle_pothole.png"}
 
 
-def _save(fig, out_dir, key, dpi=130):
-    fig.tight_layout()
+def _save(fig, out_dir, key, dpi=130, rect=None):
+    fig.tight_layout(rect=rect)
     path = os.path.join(out_dir, FILES[key])
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
@@ -66,9 +66,16 @@ def speed_figure(rows, out_dir, title=""):
         ax.set_xlabel("speed [km/h]")
         ax.set_ylabel(lab, fontsize=8)
         ax.grid(True, alpha=0.3)
-    axs[0, 0].legend(fontsize=7)
-    fig.suptitle((title or "Full car: KPIs against speed") + " (bars: ±1 std over the seeds)", fontsize=9)
-    return _save(fig, out_dir, "speed")
+    return _legend_below(fig, axs[0, 0], (title or "Full car: KPIs against speed") + " (bars: ±1 std over the seeds)",
+                         9, out_dir, "speed")
+
+
+def _legend_below(fig, ax, title, title_size, out_dir, key):
+    """One legend (``ax``'s entries) for all panels, below them: inside a panel it covers its curves."""
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=7, frameon=False)
+    fig.suptitle(title, fontsize=title_size)
+    return _save(fig, out_dir, key, rect=(0, 0.02 + 0.022 * ((len(labels) + 1) // 2), 1, 0.97))
 
 
 def _place_labels(ax, labels, fontsize=6):
@@ -153,6 +160,4 @@ def event_figure(results, out_dir, title=""):
         ax.grid(True, alpha=0.3)
     for ax in axs[1]:
         ax.set_xlabel("time [s]")
-    axs[0, 0].legend(fontsize=7)
-    fig.suptitle(title or "Full car over a pothole (left track)", fontsize=10)
-    return _save(fig, out_dir, "event")
+    return _legend_below(fig, axs[0, 0], title or "Full car over a pothole (left track)", 10, out_dir, "event")
