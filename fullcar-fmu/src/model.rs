@@ -22,6 +22,7 @@
 //! (`fmi2SetRealInputDerivatives`, order 1) over the step. The wheel's lift-off is a kink of the
 //! tyre force that is not located (no event indicator), as in the rig.
 
+use crate::layer::model::substeps::for_each_piece;
 use crate::layer::model::table::{ModelInfo, Variable};
 use crate::layer::model::{Model, MAX_INPUTS};
 
@@ -372,9 +373,6 @@ impl Default for FullCar {
 /// The largest number of internal steps one fmi2DoStep may take; longer steps are refused.
 const MAX_SUBSTEPS: f64 = 1e9;
 
-/// The number of geometric refinements of the internal steps towards a kink of the road.
-const GRADING: usize = 14;
-
 fn is(v: &Variable, vr: Vr) -> bool {
     v.vr == vr as u32
 }
@@ -722,55 +720,12 @@ impl Model for FullCar {
         }
         let c = p.corners();
         let kinks = p.kinks();
-        let near = 1e-6 * hs;
-        // Sub-intervals split at the road's kinks inside (t0, t1).
-        let mut cuts = [t1; 6];
-        cuts[0] = t0;
-        let mut n = 1;
-        for k in kinks {
-            if k > t0 + near && k < t1 - near {
-                cuts[n] = k;
-                n += 1;
-            }
-        }
-        cuts[n] = t1;
-        cuts[..=n].sort_by(f64::total_cmp);
-        // A kink on (or within rounding of) a communication point grades that end: the host's
-        // time may be a sum of steps that misses the kink's time by a few ulps.
-        let is_kink = |t: f64| kinks.iter().any(|k| (k - t).abs() <= near);
+        // Pieces split at the road's kinks, graded towards them (the layer's substeps; a kink a few
+        // ulps off a communication point grades that end: the host's time may be a sum of steps).
         let mut y = self.y;
-        for w in cuts[..=n].windows(2) {
-            let (a, b) = (w[0], w[1]);
-            if b <= a {
-                continue;
-            }
-            // Next to a kink the bump goes like sqrt(|t - kink|): sub-intervals graded
-            // geometrically towards it (hs*2^-j, j = 0..GRADING); uniform steps <= hs between.
-            let mut pts = [0.0f64; 2 * GRADING + 4];
-            let mut m = 0;
-            pts[m] = a;
-            m += 1;
-            for j in (0..=GRADING).rev() {
-                let d = hs * 0.5f64.powi(j as i32);
-                if is_kink(a) && a + d < b {
-                    pts[m] = a + d;
-                    m += 1;
-                }
-                if is_kink(b) && b - d > a {
-                    pts[m] = b - d;
-                    m += 1;
-                }
-            }
-            pts[m] = b;
-            m += 1;
-            pts[..m].sort_by(f64::total_cmp);
-            for q in pts[..m].windows(2) {
-                if q[1] > q[0] {
-                    let steps = ((q[1] - q[0]) / hs).ceil().max(1.0) as u64;
-                    self.rk4(&c, &mut y, q[0], q[1], steps, t0);
-                }
-            }
-        }
+        for_each_piece(t0, t1, hs, &kinks, |a, b, steps| {
+            self.rk4(&c, &mut y, a, b, steps, t0)
+        })?;
         let mut f = self.f;
         let mut xr = self.xr;
         for j in 0..4 {

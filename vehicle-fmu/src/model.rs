@@ -14,6 +14,7 @@
 //! with the inputs held (zero-order hold) or following their first derivatives
 //! (`fmi2SetRealInputDerivatives`, order 1) over the step.
 
+use fmi_layer::model::substeps::for_each_piece;
 use fmi_layer::model::table::{ModelInfo, Variable};
 use fmi_layer::model::{Model, MAX_INPUTS};
 
@@ -138,9 +139,6 @@ impl Default for QuarterCar {
 /// The largest number of internal steps one fmi2DoStep may take (a step of ~1e5 s with the
 /// default parameters); longer steps are refused with a message.
 const MAX_SUBSTEPS: f64 = 1e9;
-
-/// The number of geometric refinements of the internal steps towards a kink of the road.
-const GRADING: usize = 14;
 
 fn is(v: &Variable, vr: Vr) -> bool {
     v.vr == vr as u32
@@ -387,53 +385,12 @@ impl Model for QuarterCar {
                 "a step of {h} s needs more than {MAX_SUBSTEPS:e} internal steps of h_sub = {hs} s; use shorter communication steps"
             ));
         }
-        // Sub-intervals split at the road's kinks inside (t0, t1).
-        let mut cuts = [t0, t1, t1, t1];
-        let mut n = 1;
-        for k in self.params.kinks() {
-            if k > t0 && k < t1 {
-                cuts[n] = k;
-                n += 1;
-            }
-        }
-        cuts[n] = t1;
-        cuts[..=n].sort_by(f64::total_cmp);
+        // Pieces split at the road's kinks, graded towards them (the layer's substeps).
         let kinks = self.params.kinks();
-        let is_kink = |t: f64| kinks.contains(&t);
         let mut y = self.y;
-        for w in cuts[..=n].windows(2) {
-            let (a, b) = (w[0], w[1]);
-            if b <= a {
-                continue;
-            }
-            // Next to a kink the road goes like sqrt(|t - kink|): sub-intervals graded
-            // geometrically towards it (hs*2^-j, j = 0..GRADING), so that RK4's error in the
-            // singular first interval is negligible; uniform steps <= hs in between.
-            let mut pts = [0.0f64; 2 * GRADING + 4];
-            let mut m = 0;
-            pts[m] = a;
-            m += 1;
-            for j in (0..=GRADING).rev() {
-                let d = hs * 0.5f64.powi(j as i32);
-                if is_kink(a) && a + d < b {
-                    pts[m] = a + d;
-                    m += 1;
-                }
-                if is_kink(b) && b - d > a {
-                    pts[m] = b - d;
-                    m += 1;
-                }
-            }
-            pts[m] = b;
-            m += 1;
-            pts[..m].sort_by(f64::total_cmp);
-            for q in pts[..m].windows(2) {
-                if q[1] > q[0] {
-                    let steps = ((q[1] - q[0]) / hs).ceil().max(1.0) as u64;
-                    self.rk4(&mut y, q[0], q[1], steps, t0);
-                }
-            }
-        }
+        for_each_piece(t0, t1, hs, &kinks, |a, b, steps| {
+            self.rk4(&mut y, a, b, steps, t0)
+        })?;
         let (f, x_i) = (self.f + self.df * h, self.x_i + self.dxi * h);
         if !(y.iter().all(|x| x.is_finite()) && f.is_finite() && x_i.is_finite()) {
             return Err(format!(

@@ -6,6 +6,7 @@
 //! carries any such model: it owns the calling sequence, value-reference dispatch from the
 //! table, status escalation, logging and FMU states, and asks the model only for physics.
 
+pub mod substeps;
 pub mod table;
 
 use table::{ModelInfo, Variable};
