@@ -680,21 +680,6 @@ impl Model for FullCar {
         true
     }
 
-    #[inline]
-    fn cached_real(&self, _vr: u32) -> Option<f64> {
-        None
-    }
-
-    fn set_discrete_tracking(&mut self, _on: bool) {}
-    fn update_discrete(&mut self) {}
-    fn has_event(&self) -> bool {
-        false
-    }
-    fn describe_events(&self, _time: f64) -> Vec<String> {
-        Vec::new()
-    }
-    fn acknowledge_events(&mut self) {}
-
     fn set_time(&mut self, t: f64) {
         self.t = t;
     }

@@ -68,21 +68,29 @@ pub trait Model: Copy + core::fmt::Debug + Send + 'static {
     fn try_set_inputs(&mut self, x: &[f64; MAX_INPUTS]) -> bool;
 
     /// The value of a Real output on the hot path, if it is cached for the current inputs
-    /// (`None`: the layer takes the general path). No allocation, no validation needed.
-    fn cached_real(&self, vr: u32) -> Option<f64>;
+    /// (`None`, the default: the layer takes the general path). No allocation, no validation
+    /// needed.
+    #[inline]
+    fn cached_real(&self, _vr: u32) -> Option<f64> {
+        None
+    }
 
-    // ---- discrete states -----------------------------------------------------------------------
+    // ---- discrete states (the defaults: a model without any) -----------------------------------
 
     /// `true`: the discrete states follow the inputs at once (Co-Simulation, initialization);
     /// `false`: they are frozen between event updates (Model Exchange).
-    fn set_discrete_tracking(&mut self, on: bool);
+    fn set_discrete_tracking(&mut self, _on: bool) {}
     /// The event update of the discrete states from the current inputs (fmi2NewDiscreteStates).
-    fn update_discrete(&mut self);
+    fn update_discrete(&mut self) {}
     /// Has a discrete state changed since the last [`Model::acknowledge_events`]?
-    fn has_event(&self) -> bool;
+    fn has_event(&self) -> bool {
+        false
+    }
     /// A message per change since the last acknowledgement (cold: only when logged).
-    fn describe_events(&self, time: f64) -> Vec<String>;
-    fn acknowledge_events(&mut self);
+    fn describe_events(&self, _time: f64) -> Vec<String> {
+        Vec::new()
+    }
+    fn acknowledge_events(&mut self) {}
 
     /// The independent variable: called with the start time (fmi2SetupExperiment) and with
     /// every fmi2SetTime (Model Exchange); a model whose equations depend on time itself (a
