@@ -8,9 +8,10 @@ the messages). That is sound only if the hot code cannot panic or allocate: no b
 unwrap, no formatting, no call into code that might. This test reads the machine code of the FMU's
 linux64 release build (objdump, readelf, nm from binutils, installed with gcc; the unstripped
 `target/release` library, as build-fmu packages it on this host: the archives' copies are
-stripped) and checks that these entry points call nothing but
+stripped) and checks that these entry points call, or jump to (a tail call: the guarded entries
+are `extern "C"`, so they cannot unwind and the entry point ends in a jump to them), nothing but
 - `pow` (libm, the gas column),
-- their own guarded entry (`get_real_guarded`, `set_real_guarded`, `do_step_guarded`,
+- their own guarded entry (`get_real_guarded`, `set_some_reals_guarded`, `do_step_guarded`,
   `set_time_guarded`, `me_array_guarded`),
 - `core::panicking::panic_cannot_unwind` (the abort pad rustc adds to every `extern "C"`
   function: reached only if a callee unwinds, which the guarded entries never let happen).
@@ -34,7 +35,7 @@ pytestmark = pytest.mark.skipif(
 )
 
 HOT = {
-    "fmi2SetReal": "set_real_guarded",
+    "fmi2SetReal": "set_some_reals_guarded",
     "fmi2GetReal": "get_real_guarded",
     "fmi2DoStep": "do_step_guarded",
     "fmi2SetTime": "set_time_guarded",
@@ -42,7 +43,7 @@ HOT = {
     "fmi2GetEventIndicators": "me_array_guarded",
 }
 ALLOWED = re.compile(
-    r"^pow(@|$)|panic_cannot_unwind|(get_real|set_real|do_step|set_time|me_array)_guarded"
+    r"^pow(@|$)|panic_cannot_unwind|(get_real|set_some_reals|do_step|set_time|me_array)_guarded"
 )
 
 
@@ -88,8 +89,8 @@ def fullcar_so():
 
 
 def call_targets(so, function, prefix=False):
-    """The names of everything `function` (or the first symbol starting with it) calls: direct
-    calls and calls through the GOT."""
+    """The names of everything `function` (or the first symbol starting with it) calls or
+    jumps to outside its own body (a tail call): direct and through the GOT."""
     symbols = {}
     for line in _run(_tool("nm"), "--defined-only", str(so)).splitlines():
         parts = line.split()
@@ -109,11 +110,17 @@ def call_targets(so, function, prefix=False):
     assert m, f"{function} not found in the disassembly of {so}"
     targets = []
     for line in m.group(1).splitlines():
-        if "\tcall" not in line:
+        if not re.search(r"\t(call|jmp)", line):
             continue
-        direct = re.search(r"call\s+[0-9a-f]+ <([^>]+)>", line)
-        via_got = re.search(r"call\s+\*0x[0-9a-f]+\(%rip\)\s+# ([0-9a-f]+)", line)
+        if re.search(r"\tjmp\s+\*%r", line):
+            # A jump through a register: a jump table of a `match` within the function.
+            continue
+        direct = re.search(r"(?:call|jmp)\s+[0-9a-f]+ <([^>]+)>", line)
+        via_got = re.search(r"(?:call|jmp)\s+\*0x[0-9a-f]+\(%rip\)\s+# ([0-9a-f]+)", line)
         if direct:
+            # A jump within the function (`<fmi2DoStep+0x14>`) is a branch, not a call.
+            if "\tjmp" in line and re.fullmatch(name + r"\+0x[0-9a-f]+", direct.group(1)):
+                continue
             targets.append(direct.group(1))
         elif via_got:
             targets.append(slots.get(int(via_got.group(1), 16), f"?slot {via_got.group(1)}"))

@@ -16,7 +16,7 @@ use fmi_sys::fmi2::*;
 use super::instance::{Instance, Logger};
 use super::machine::{Func, Status};
 use crate::ffi_core::{c_text, guard, null_arg, slice, slice_mut, CLog};
-use crate::model::Model;
+use crate::model::{Model, MAX_INPUTS};
 
 /// Everything the exported functions use (glob-imported by the module [`export_fmi2!`] writes).
 pub mod prelude {
@@ -25,7 +25,7 @@ pub mod prelude {
     pub use super::super::uri;
     pub use super::{
         do_step_guarded, get_real_guarded, me_array_guarded, no_instance, set_real_guarded,
-        set_time_guarded, with_instance, CLogger, HOT_MAX_VALUES,
+        set_some_reals_guarded, set_time_guarded, with_instance, CLogger, HOT_MAX_VALUES,
     };
     pub use crate::ffi_core::*;
     pub use fmi_sys::fmi2::*;
@@ -97,7 +97,7 @@ pub const HOT_MAX_VALUES: usize = 8;
 /// # Safety
 /// As the exported functions (`fmi2GetReal`).
 #[inline(never)]
-pub unsafe fn get_real_guarded<M: Model>(
+pub unsafe extern "C" fn get_real_guarded<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -117,7 +117,7 @@ pub unsafe fn get_real_guarded<M: Model>(
 /// # Safety
 /// As the exported functions (`fmi2SetReal`).
 #[inline(never)]
-pub unsafe fn set_real_guarded<M: Model>(
+pub unsafe extern "C" fn set_real_guarded<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -134,10 +134,45 @@ pub unsafe fn set_real_guarded<M: Model>(
     }
 }
 
+/// fmi2SetReal after its hot path declined: the hot path of a call that names some of the
+/// inputs or names them in another order ([`Instance::try_set_some_inputs_hot`]), then the
+/// guarded general path. Out of line, so that `fmi2SetReal` ends in a jump here and keeps none
+/// of its arguments across the model's work.
+///
+/// # Safety
+/// As the exported functions (`fmi2SetReal`).
+#[inline(never)]
+pub unsafe extern "C" fn set_some_reals_guarded<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    if !c.is_null() && !vr.is_null() && !value.is_null() && nvr <= MAX_INPUTS {
+        // SAFETY: non-NULL, `nvr` elements, no concurrent call on `c` (the caller's contract).
+        let (i, v, x) = unsafe {
+            (
+                &mut *(c as *mut Instance<M>),
+                std::slice::from_raw_parts(vr, nvr),
+                std::slice::from_raw_parts(value, nvr),
+            )
+        };
+        if i.try_set_some_inputs_hot(v, x) {
+            return fmi2Status_fmi2OK;
+        }
+    }
+    // SAFETY: per the contract.
+    unsafe { set_real_guarded::<M>(c, vr, nvr, value) }
+}
+
 /// # Safety
 /// As the exported functions (`fmi2DoStep`).
 #[inline(never)]
-pub unsafe fn do_step_guarded<M: Model>(c: fmi2Component, t: fmi2Real, h: fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn do_step_guarded<M: Model>(
+    c: fmi2Component,
+    t: fmi2Real,
+    h: fmi2Real,
+) -> fmi2Status {
     // SAFETY: per the contract.
     unsafe { with_instance::<M>(c, Func::DoStep, |i| i.do_step(t, h)) }
 }
@@ -145,7 +180,7 @@ pub unsafe fn do_step_guarded<M: Model>(c: fmi2Component, t: fmi2Real, h: fmi2Re
 /// # Safety
 /// As the exported functions (`fmi2SetTime`).
 #[inline(never)]
-pub unsafe fn set_time_guarded<M: Model>(c: fmi2Component, t: fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn set_time_guarded<M: Model>(c: fmi2Component, t: fmi2Real) -> fmi2Status {
     // SAFETY: per the contract.
     unsafe { with_instance::<M>(c, Func::SetTime, |i| i.set_time(t)) }
 }
@@ -519,9 +554,10 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    // The hot path (see `get_real_guarded`), then the guarded general path.
-    // At most MAX_INPUTS values: what the input hot path takes.
-    if !c.is_null() && !vr.is_null() && !value.is_null() && nvr <= $crate::model::MAX_INPUTS {
+    // The hot path (see `get_real_guarded`): every input in the table's order. Otherwise a jump
+    // to the hot path of some inputs, then the guarded general path (`set_some_reals_guarded`).
+    let every = <M as $crate::model::Model>::INPUTS.len();
+    if !c.is_null() && !vr.is_null() && !value.is_null() && nvr == every {
         // SAFETY: non-NULL, `nvr` elements, no concurrent call on `c` (the caller's contract).
         let (i, v, x) = unsafe {
             (
@@ -530,19 +566,12 @@ pub unsafe extern "C" fn fmi2SetReal(
                 std::slice::from_raw_parts(value, nvr),
             )
         };
-        match i.try_set_real_hot(v, x) {
-            $crate::fmi2::instance::HotSet::Done => return fmi2Status_fmi2OK,
-            $crate::fmi2::instance::HotSet::Refused(all) => {
-                // The same call with every input (`HotSet::Refused`), for its message.
-                let vrs = <M as $crate::model::Model>::INPUTS;
-                // SAFETY: `c` is live; `vrs` and `all` hold at least `vrs.len()` elements.
-                return unsafe { set_real_guarded::<M>(c, vrs.as_ptr(), vrs.len(), all.as_ptr()) };
-            }
-            $crate::fmi2::instance::HotSet::Declined => {}
+        if i.try_set_real_hot(v, x) {
+            return fmi2Status_fmi2OK;
         }
     }
     // SAFETY: per the contract.
-    unsafe { set_real_guarded::<M>(c, vr, nvr, value) }
+    unsafe { set_some_reals_guarded::<M>(c, vr, nvr, value) }
 }
 $crate::__fmi2_setter!(
     fmi2SetInteger,

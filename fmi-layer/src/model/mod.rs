@@ -63,8 +63,11 @@ pub trait Model: Copy + core::fmt::Debug + Send + 'static {
     fn inputs(&self) -> [f64; MAX_INPUTS];
     /// Sets all of [`Model::INPUTS`] at once if they are valid (finite and in the model's
     /// domain; the layer does not check them on this path) for the current (checked)
-    /// parameters and returns `true`; `false` leaves the model unchanged and the layer takes the
-    /// slow path, which reports why. No allocation.
+    /// parameters and returns `true`, with any change of a discrete state acknowledged (as
+    /// [`Model::acknowledge_events`]: this path logs no events); `false` leaves the model
+    /// unchanged and the layer takes the slow path with the call's own arguments, which reports
+    /// why. No allocation. Deciding before any expensive call (the damper's `pow`) keeps the
+    /// entry point from holding its arguments across it.
     fn try_set_inputs(&mut self, x: &[f64; MAX_INPUTS]) -> bool;
 
     /// The value of a Real output on the hot path, if it is cached for the current inputs

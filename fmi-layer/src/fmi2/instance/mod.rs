@@ -15,7 +15,7 @@
 
 use super::machine::{Kind, Mode, Standard, Status};
 use super::state::Snapshot;
-use crate::model::{Model, MAX_INPUTS};
+use crate::model::Model;
 
 mod calls;
 mod co_simulation;
@@ -180,23 +180,6 @@ pub fn guid<M: Model>() -> String {
 const FAST_MODES: u16 = (1 << Mode::StepComplete as u16)
     | (1 << Mode::EventMode as u16)
     | (1 << Mode::ContinuousTimeMode as u16);
-
-/// What the input hot path did ([`Instance::try_set_real_hot`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum HotSet {
-    /// The inputs are set.
-    Done,
-    /// Not a call for the hot path (its state, variables or values): nothing has changed; the
-    /// general path takes the call as it was made.
-    Declined,
-    /// The model refused the inputs (outside its domain, or outputs that overflow): nothing
-    /// has changed. `x` holds every input of `Model::INPUTS` as the call would have left them
-    /// (the values it names, the current values of the others), so that the general path
-    /// called with `Model::INPUTS` and `x` ends in the same state with the same message as
-    /// with the call's own arguments, and the C entry point need not keep those arguments
-    /// across the model's work.
-    Refused([f64; MAX_INPUTS]),
-}
 
 /// The bits of `Instance::hot` (see `Instance::hot_bits`).
 const HOT_IO: u8 = 1;

@@ -3,7 +3,7 @@
 //! hot paths of fmi2GetReal and fmi2SetReal.
 
 use super::super::machine::{Func, Mode, Status};
-use super::{Category, Failure, HotSet, Instance, Res, HOT_IO};
+use super::{Category, Failure, Instance, Res, HOT_IO};
 use crate::model::table::{Causality, Type, Variability, Variable};
 use crate::model::{Model, MAX_INPUTS};
 
@@ -238,52 +238,53 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// The hot path of fmi2SetReal: continuous inputs only, no call logging, after
-    /// initialization. Allocation-free and panic-free: the C entry point calls it outside its
-    /// panic guard. Nothing has changed unless it answers [`HotSet::Done`].
+    /// The hot path of fmi2SetReal: every continuous input in the table's order (the usual
+    /// call), no call logging, after initialization. Allocation-free and panic-free: the C entry
+    /// point calls it outside its panic guard. `false` (nothing has changed) sends the call on to
+    /// [`Instance::try_set_some_inputs_hot`] and then to the general path, which takes it as it
+    /// was made and makes the messages.
     #[inline(always)]
-    pub fn try_set_real_hot(&mut self, vrs: &[u32], vals: &[f64]) -> HotSet {
-        if !self.fast() || vrs.len() > MAX_INPUTS {
-            return HotSet::Declined;
+    pub fn try_set_real_hot(&mut self, vrs: &[u32], vals: &[f64]) -> bool {
+        if !self.fast() || vrs != M::INPUTS {
+            return false;
         }
-        // The model validates the values (finite, in its domain) in `try_set_inputs`.
+        // The model validates the values (finite, in its domain) in `try_set_inputs`, and
+        // acknowledges a change of its discrete states there (events are not logged here).
         let mut x = [0.0; MAX_INPUTS];
-        if vrs == M::INPUTS {
-            // Every input in the table's order (the usual call): no mapping.
-            for (slot, &v) in x.iter_mut().zip(vals) {
-                *slot = v;
-            }
-        } else {
-            x = self.model.inputs();
-            for (&vr, &v) in vrs.iter().zip(vals) {
-                // Each value: a repeated reference must not hide a NaN behind a later valid
-                // value.
-                if !v.is_finite() {
-                    return HotSet::Declined;
-                }
-                match M::input_index(vr).and_then(|i| x.get_mut(i)) {
-                    Some(slot) => *slot = v,
-                    None => return HotSet::Declined,
-                }
-            }
+        for (slot, &v) in x.iter_mut().zip(vals) {
+            *slot = v;
         }
-        if !self.model.try_set_inputs(&x) {
-            return HotSet::Refused(x);
-        }
-        // Events are not logged here (`fast`): only acknowledged.
-        self.model.acknowledge_events();
-        HotSet::Done
+        self.model.try_set_inputs(&x)
     }
 
-    /// fmi2SetReal: the hot path, or the general path.
+    /// The hot path of an fmi2SetReal that names some of the inputs, or names them in another
+    /// order: the other inputs keep their values. As [`Instance::try_set_real_hot`] otherwise.
+    #[inline(always)]
+    pub fn try_set_some_inputs_hot(&mut self, vrs: &[u32], vals: &[f64]) -> bool {
+        if !self.fast() || vrs.len() > MAX_INPUTS {
+            return false;
+        }
+        let mut x = self.model.inputs();
+        for (&vr, &v) in vrs.iter().zip(vals) {
+            // Each value: a repeated reference must not hide a NaN behind a later valid value.
+            if !v.is_finite() {
+                return false;
+            }
+            match M::input_index(vr).and_then(|i| x.get_mut(i)) {
+                Some(slot) => *slot = v,
+                None => return false,
+            }
+        }
+        self.model.try_set_inputs(&x)
+    }
+
+    /// fmi2SetReal: the hot paths, or the general path.
     #[inline]
     pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Status {
-        if vrs.len() <= vals.len() {
-            match self.try_set_real_hot(vrs, vals) {
-                HotSet::Done => return Status::Ok,
-                HotSet::Refused(x) => return self.set_real_general(M::INPUTS, &x),
-                HotSet::Declined => {}
-            }
+        if vrs.len() <= vals.len()
+            && (self.try_set_real_hot(vrs, vals) || self.try_set_some_inputs_hot(vrs, vals))
+        {
+            return Status::Ok;
         }
         self.set_real_general(vrs, vals)
     }

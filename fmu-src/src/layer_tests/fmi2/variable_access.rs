@@ -494,3 +494,110 @@ fn a_value_reference_of_another_type_is_refused() {
         assert!(log.last().contains(want), "{}", log.last());
     }
 }
+
+/// The input hot path decides before the gas column's `pow` (a gas volume at or above
+/// `hot_gas_volume_min`, damping outputs far from overflow) and leaves everything else to the
+/// general path: at the edges of the allowed inputs (the gas volume near 0, a pressure that
+/// overflows with gamma = 100 or with a huge p0, velocities near overflow) both paths give the
+/// same status, the same model state and the same outputs, bit for bit. The general path is
+/// the one an instance with call logging on takes.
+#[test]
+fn the_input_hot_path_and_the_general_path_agree_at_the_edges_of_the_inputs() {
+    let start = |vr: Vr| match Damper::INFO.lookup(vr as u32).unwrap().start {
+        Some(Start::Real(x)) => x,
+        _ => unreachable!(),
+    };
+    let s_min = -start(Vr::V0) / start(Vr::AR);
+    let mut near = vec![
+        s_min,
+        0.5 * s_min,
+        0.0,
+        1e300,
+        f64::MAX,
+        f64::INFINITY,
+        f64::NAN,
+    ];
+    for k in 1..=17 {
+        near.push(s_min * (1.0 - 10f64.powi(-k)));
+    }
+    let mut x = s_min;
+    for _ in 0..40 {
+        x = x.next_up();
+        near.push(x);
+    }
+    let vs = [
+        0.0,
+        -0.3,
+        1.0,
+        1e100,
+        -1e150,
+        1e154,
+        1e160,
+        1e300,
+        f64::INFINITY,
+        f64::NAN,
+    ];
+    let sets: [&[(Vr, f64)]; 4] = [
+        &[],
+        &[(Vr::Gamma, 100.0)],
+        &[(Vr::P0, 1e305)],
+        &[(Vr::Gamma, 1.0), (Vr::P0, 1e-300)],
+    ];
+    let outputs = [Vr::F, Vr::P30, Vr::FGas, Vr::FDamp, Vr::LossPower].map(|v| v as u32);
+    let mut hot_taken = 0;
+    let mut oks = 0;
+    for set in sets {
+        let ready = |logged: bool| {
+            let (mut i, log) = new(Kind::CoSimulation);
+            for &(vr, x) in set {
+                assert_eq!(i.set_real(&[vr as u32], &[x]), Status::Ok, "{vr:?}");
+            }
+            if logged {
+                let calls = [Some("logCalls".to_string())];
+                assert_eq!(i.set_debug_logging(true, &calls), Status::Ok);
+            }
+            assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+            assert_eq!(i.enter_initialization_mode(), Status::Ok);
+            assert_eq!(i.exit_initialization_mode(), Status::Ok);
+            (i, log)
+        };
+        for &s in &near {
+            for &v in &vs {
+                // Fresh instances: a refused input (fmi2Error) ends what an instance may do.
+                let ((mut hot, _), (mut general, _)) = (ready(false), ready(true));
+                let (s0, v0) = (0.01, 0.2);
+                let inputs = [Vr::SRel as u32, Vr::VRel as u32];
+                assert_eq!(hot.set_real(&inputs, &[s0, v0]), Status::Ok);
+                assert_eq!(general.set_real(&inputs, &[s0, v0]), Status::Ok);
+                let before = *hot.model();
+                // The hot path itself, then (declined) the same call's general path.
+                let a = if hot.try_set_real_hot(&inputs, &[s, v]) {
+                    hot_taken += 1;
+                    Status::Ok
+                } else {
+                    hot.set_real(&inputs, &[s, v])
+                };
+                let b = general.set_real(&inputs, &[s, v]);
+                assert_eq!(a, b, "{set:?} s = {s:e}, v = {v:e}");
+                assert!(
+                    *hot.model() == *general.model(),
+                    "{set:?} s = {s:e}, v = {v:e}"
+                );
+                if a == Status::Ok {
+                    oks += 1;
+                    assert!(*hot.model() != before);
+                    let (mut fa, mut fb) = ([0.0; 5], [0.0; 5]);
+                    assert_eq!(hot.get_real(&outputs, &mut fa), Status::Ok);
+                    assert_eq!(general.get_real(&outputs, &mut fb), Status::Ok);
+                    assert_eq!(
+                        fa.map(f64::to_bits),
+                        fb.map(f64::to_bits),
+                        "s = {s:e}, v = {v:e}"
+                    );
+                    assert!(fa.iter().all(|x| x.is_finite()), "{fa:?}");
+                }
+            }
+        }
+    }
+    assert!(hot_taken > 100, "{hot_taken} accepted inputs, {oks} ok");
+}

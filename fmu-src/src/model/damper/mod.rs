@@ -10,8 +10,13 @@ use fmi_layer::model::{Model, MAX_INPUTS};
 use physics::{DampOut, Derived, GasOut, Params};
 use variables::Vr;
 
-/// The outputs the hot path needs (f, energy, valve), for the current inputs and valve.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The outputs the hot path needs (f, energy, valve), for the current inputs and valve, or
+/// none ([`Hot::NONE`], loss = NaN: after an input or parameter change). The cache marks itself
+/// (valid outputs are finite) instead of being an `Option`, so that the input hot path stores
+/// the parts it knows before the gas column's `pow` and the rest after it, without a tag; the
+/// mark is the loss power, which is known before the `pow`, so that a later call's test of it
+/// does not wait for the `pow`.
+#[derive(Debug, Clone, Copy)]
 struct Hot {
     /// f = f_gas + f_damp.
     f: f64,
@@ -23,6 +28,44 @@ struct Hot {
     /// End-stop force (D17; 0 on the paper's path).
     f_stop: f64,
     loss: f64,
+}
+
+impl Hot {
+    /// No outputs cached.
+    const NONE: Hot = Hot {
+        f: 0.0,
+        p30: 0.0,
+        f_gas: 0.0,
+        f_damp: 0.0,
+        f_fric: 0.0,
+        f_stop: 0.0,
+        loss: f64::NAN,
+    };
+
+    /// The cached outputs, if any.
+    #[inline(always)]
+    fn get(&self) -> Option<&Hot> {
+        if self.loss.is_nan() {
+            None
+        } else {
+            Some(self)
+        }
+    }
+}
+
+/// Equal as the `Option<Hot>` it stands for: two empty caches are equal whatever their other
+/// fields hold.
+impl PartialEq for Hot {
+    fn eq(&self, o: &Hot) -> bool {
+        match (self.get(), o.get()) {
+            (None, None) => true,
+            (Some(a), Some(b)) => {
+                (a.f, a.p30, a.f_gas, a.f_damp) == (b.f, b.p30, b.f_gas, b.f_damp)
+                    && (a.f_fric, a.f_stop, a.loss) == (b.f_fric, b.f_stop, b.loss)
+            }
+            _ => false,
+        }
+    }
 }
 
 /// The damper's data: parameters, inputs (with their derivatives for Co-Simulation
@@ -56,8 +99,8 @@ pub struct Damper {
     pub tracking: bool,
     /// Derived from the parameters once they pass the checks; `None` after a parameter change.
     derived: Option<Derived>,
-    /// The hot outputs of the current inputs; `None` after an input or parameter change.
-    hot: Option<Hot>,
+    /// The hot outputs of the current inputs; [`Hot::NONE`] after an input or parameter change.
+    hot: Hot,
 }
 
 impl Default for Damper {
@@ -76,7 +119,7 @@ impl Default for Damper {
             reported_stop: 0,
             tracking: true,
             derived: None,
-            hot: None,
+            hot: Hot::NONE,
         }
     }
 }
@@ -474,7 +517,7 @@ impl Damper {
         let (p30, f_gas) = physics::gas_force(p, s);
         let (f_damp, loss, valve) = if self.tracking {
             // The valve follows v: its direction is the sign of v (`force_in_dir`).
-            let valve = physics::valve_at(p, d, v);
+            let valve = physics::valve_at(d, v);
             let (f, l) = physics::force_in_dir(d, v < 0.0, v, valve);
             (f, l, valve)
         } else {
@@ -517,7 +560,7 @@ impl Damper {
         }
         let (p30, f_gas) = physics::gas_force(p, s);
         let (valve, stop) = if self.tracking {
-            (physics::valve_at(p, d, v), physics::stop_at(p, s))
+            (physics::valve_at(d, v), physics::stop_at(p, s))
         } else {
             (self.valve, self.stop_now())
         };
@@ -618,11 +661,13 @@ impl Damper {
     }
 
     fn hot(&mut self) -> Result<Hot, String> {
-        if let Some(h) = self.hot {
+        if let Some(&h) = self.hot.get() {
             return Ok(h);
         }
         self.check_inputs()?;
         self.hot
+            .get()
+            .copied()
             .ok_or_else(|| "internal: outputs not computed".to_string())
     }
 
@@ -636,12 +681,12 @@ impl Damper {
     }
 
     fn invalidate_inputs(&mut self) {
-        self.hot = None;
+        self.hot = Hot::NONE;
     }
 
     fn invalidate_params(&mut self) {
         self.derived = None;
-        self.hot = None;
+        self.hot = Hot::NONE;
     }
 
     /// fmi2DoStep with input derivatives, or an overflow to report (the cold path).
@@ -684,7 +729,7 @@ impl Damper {
                 "the input derivatives overflow when extrapolated over a step of {h} s"
             ));
         }
-        c.hot = None;
+        c.hot = Hot::NONE;
         c.check_inputs().map_err(|e| format!("extrapolated {e}"))?;
         *self = c;
         Ok(())
@@ -953,7 +998,7 @@ impl Model for Damper {
         };
         match at {
             Ok((h, valve, stop)) => {
-                self.hot = Some(h);
+                self.hot = h;
                 self.valve = valve;
                 self.stop = stop;
                 Ok(())
@@ -985,19 +1030,55 @@ impl Model for Damper {
         if !d.plain {
             return false;
         }
-        let Ok((h, valve)) = self.hot_at(d, x[0], x[1]) else {
+        let p = &self.params;
+        let (s, v) = (x[0], x[1]);
+        // Everything is decided before the gas column's `pow`, so that the inputs are stored
+        // before it and nothing has to be kept across the call: a gas volume at or above
+        // `hot_gas_volume_min` (so |f_gas| < f64::MAX/8; `>=` is false for NaN, s = +inf is
+        // refused by `s < inf`) and damping outputs with |f_damp| <= f64::MAX/2 and a finite
+        // loss power (false for a NaN or infinite v) make a finite f. Anything else goes to
+        // the general path (`check_inputs`), which checks the outputs themselves: the same
+        // inputs are accepted and refused there, with the same bits.
+        let vol = physics::gas_volume(p, s);
+        if !(vol >= d.hot_gas_volume_min && s < f64::INFINITY) {
             return false;
+        }
+        // The valve follows v (`tracking`): its direction is the sign of v (`force_in_dir`).
+        let (f_damp, loss, valve) = if self.tracking {
+            let valve = physics::valve_at(d, v);
+            let (f, l) = physics::force_in_dir(d, v < 0.0, v, valve);
+            (f, l, valve)
+        } else {
+            let (f, l) = physics::force_in(p, d, v, self.valve);
+            (f, l, self.valve)
         };
-        self.s_rel = x[0];
-        self.v_rel = x[1];
-        self.hot = Some(h);
+        if !(f_damp.abs() <= f64::MAX / 2.0 && loss.abs() < f64::INFINITY) {
+            return false;
+        }
+        // Stored before the call (nothing is kept across it); the hot path makes no messages,
+        // so the valve's change is only acknowledged (as `acknowledge_events`; without end
+        // stops, D17, `stop` is 0 and acknowledged already).
+        self.s_rel = s;
+        self.v_rel = v;
         self.valve = valve;
+        self.reported_valve = valve;
+        if self.reported_stop != self.stop {
+            self.reported_stop = self.stop;
+        }
+        self.hot.f_damp = f_damp;
+        self.hot.loss = loss;
+        self.hot.f_fric = 0.0;
+        self.hot.f_stop = 0.0;
+        let (p30, f_gas) = physics::gas_force_at_volume(&self.params, vol);
+        self.hot.f = f_gas + f_damp;
+        self.hot.p30 = p30;
+        self.hot.f_gas = f_gas;
         true
     }
 
     #[inline]
     fn cached_real(&self, vr: u32) -> Option<f64> {
-        let h = self.hot.as_ref()?;
+        let h = self.hot.get()?;
         if vr == Vr::F as u32 {
             return Some(h.f);
         }
@@ -1007,7 +1088,7 @@ impl Model for Damper {
     fn set_discrete_tracking(&mut self, on: bool) {
         if self.tracking != on {
             self.tracking = on;
-            self.hot = None;
+            self.hot = Hot::NONE;
         }
     }
 
@@ -1042,7 +1123,7 @@ impl Model for Damper {
             };
             if valve != self.valve {
                 self.valve = valve;
-                self.hot = None;
+                self.hot = Hot::NONE;
             }
             // The end stops (D17), in the same way: a contact begins at s_rel >= s_rebound_stop
             // (s_rel <= -s_bump_stop) and ends only at s_rebound_stop*(1 - HYSTERESIS).
@@ -1065,7 +1146,7 @@ impl Model for Damper {
             };
             if stop != self.stop {
                 self.stop = stop;
-                self.hot = None;
+                self.hot = Hot::NONE;
             }
         }
     }
@@ -1163,7 +1244,7 @@ impl Model for Damper {
 
     #[inline]
     fn try_step_held(&mut self, h: f64) -> bool {
-        if let Some(hot) = &self.hot {
+        if let Some(hot) = self.hot.get() {
             // No input derivatives (all four ±0).
             if self.held {
                 // Held inputs (zero-order hold): the outputs stay; energy advances.
@@ -1180,7 +1261,7 @@ impl Model for Damper {
     #[inline]
     fn try_get_derivatives(&self, dx: &mut [f64]) -> bool {
         // der(energy) = lossPower of the cached outputs.
-        match (&self.hot, dx.first_mut()) {
+        match (self.hot.get(), dx.first_mut()) {
             (Some(h), Some(d)) => {
                 *d = h.loss;
                 true
@@ -1464,7 +1545,7 @@ impl Model for Damper {
             reported_stop: i32_at(STATE_STOP_AT + 4),
             tracking: tracking == 1,
             derived: None,
-            hot: None,
+            hot: Hot::NONE,
         };
         d.check_plain()?;
         let mut d = d;

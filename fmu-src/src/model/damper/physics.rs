@@ -204,6 +204,11 @@ pub struct Derived {
     pub dirs: [Dir; 2],
     /// [`Params::plain`]: none of the terms of D16 is on (the paper's code path).
     pub plain: bool,
+    /// [`hot_gas_volume_min`]: the smallest gas volume the FMU's input hot path takes.
+    pub hot_gas_volume_min: f64,
+    /// Where the valves open as the valve follows ż ([`valve_at`]): [v_open,rebound,
+    /// -v_open,compression], or [+inf, -inf] without relief valves.
+    pub opens_at: [f64; 2],
 }
 
 /// Index of the rebound direction (ż > 0) in [`Derived::dirs`].
@@ -318,6 +323,12 @@ impl Derived {
             v_open: reb.v_open,
             dirs: [reb, comp],
             plain: p.plain(),
+            hot_gas_volume_min: hot_gas_volume_min(p),
+            opens_at: if p.relief {
+                [reb.v_open, -comp.v_open]
+            } else {
+                [f64::INFINITY, f64::NEG_INFINITY]
+            },
         }
     }
 
@@ -436,12 +447,14 @@ pub fn stop_force(p: &Params, s: f64, stop: i32) -> (f64, f64) {
 /// is `sgn(v)` where [`valve_open`], else 0. Written without branches (the hot path of the FMU:
 /// inputs that cross the opening velocities at random would mispredict every branch). Both
 /// opening velocities are > 0, so at most one of the two compares holds, and it has the sign
-/// of `v`.
+/// of `v`. `d` must be the derived values of the parameters: whether the damper has relief
+/// valves is in it ([`Derived::opens_at`]).
 #[inline]
-pub fn valve_at(p: &Params, d: &Derived, v: f64) -> i32 {
-    let rebound = v >= d.dirs[REBOUND].v_open;
-    let compression = v <= -d.dirs[COMPRESSION].v_open;
-    i32::from(p.relief) * (i32::from(rebound) - i32::from(compression))
+pub fn valve_at(d: &Derived, v: f64) -> i32 {
+    // v >= v_open,rebound and v <= -v_open,compression, each +-inf without relief valves
+    // (`Derived::opens_at`), so that no finite v opens one.
+    let [rebound, compression] = d.opens_at;
+    i32::from(v >= rebound) - i32::from(v <= compression)
 }
 
 /// `a` if `cond`, else `b`, without a branch (a bit mask).
@@ -454,7 +467,7 @@ fn select(cond: bool, a: f64, b: f64) -> f64 {
 /// Orifice damping with the relief valves, eqs. (3), (4), (8), (10)–(12), and its derivatives
 /// in ż (closed forms, so that they stay finite for any finite ż), the valve following ż.
 pub fn damping(p: &Params, d: &Derived, v: f64) -> DampOut {
-    damping_in(p, d, v, valve_at(p, d, v))
+    damping_in(p, d, v, valve_at(d, v))
 }
 
 /// The damping force and loss power in a given valve position: the hot path of the FMU (the
@@ -663,8 +676,38 @@ pub fn gas(p: &Params, s: f64) -> GasOut {
 /// p30 and f_gas only: the hot path of the FMU (the same operations as [`gas`]).
 #[inline]
 pub fn gas_force(p: &Params, s: f64) -> (f64, f64) {
-    let ratio = (p.v0 / gas_volume(p, s)).powf(p.gamma);
+    gas_force_at_volume(p, gas_volume(p, s))
+}
+
+/// [`gas_force`] from the gas volume `vol` = [`gas_volume`]`(p, s)`.
+#[inline(always)]
+pub fn gas_force_at_volume(p: &Params, vol: f64) -> (f64, f64) {
+    let ratio = (p.v0 / vol).powf(p.gamma);
     gas_from_ratio(p, ratio)
+}
+
+/// The smallest gas volume V = V0 + A_R·z that the FMU's input hot path takes, so that it can
+/// decide before the gas column's `pow` that the outputs will be finite: for V at or above it,
+/// |p30| and |f_gas| stay below f64::MAX/8, so f = f_gas + f_damp is finite whenever
+/// |f_damp| <= f64::MAX/2. The bound: with r = f64::MAX/(16·max(p0, p0·A_R, 1)),
+/// V >= 2·V0/r^(1/γ) gives V0/V <= r^(1/γ)/2, so (V0/V)^γ <= r/2^γ <= r/2 (γ >= 1, its declared
+/// range), and |(1 - ratio)·p0|, |(1 - ratio)·p0·A_R| <= p0·max(1, A_R)·(1 + r/2) < f64::MAX/8,
+/// with room for the rounding of every step. Smaller volumes (and p0·max(1, A_R) above
+/// f64::MAX/64, where the bound is +inf) take the general path, which checks the outputs
+/// themselves: the same inputs are accepted and refused, with the same bits.
+pub fn hot_gas_volume_min(p: &Params) -> f64 {
+    let scale = p.p0.max(p.p0 * p.a_r).max(1.0);
+    // Outside the declared ranges (γ < 1, NaN) the bound does not hold: nothing is taken.
+    if p.gamma.is_nan() || p.gamma < 1.0 || scale.is_nan() || scale > f64::MAX / 64.0 {
+        return f64::INFINITY;
+    }
+    let r = f64::MAX / (16.0 * scale);
+    let vol = 2.0 * p.v0 / r.powf(1.0 / p.gamma);
+    if vol.is_nan() {
+        f64::INFINITY
+    } else {
+        vol.max(f64::MIN_POSITIVE)
+    }
 }
 
 #[inline]
@@ -760,7 +803,7 @@ pub fn dissipated_energy(p: &Params, d: &Derived, v0: f64, v1: f64, v2: f64, h: 
         // The branch (valve open or closed) is the one at the middle of the piece.
         let v_mid = v0 + v1 * mid + 0.5 * v2 * mid * mid;
         // The piece does not cross 0, so its direction is that of its middle too.
-        let valve = valve_at(p, d, v_mid);
+        let valve = valve_at(d, v_mid);
         if p.f_friction == 0.0 {
             for (x, wt) in X.iter().zip(W) {
                 let t = mid + half * x;
@@ -790,6 +833,82 @@ const FRICTION_PIECES: usize = 64;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `hot_gas_volume_min`'s claim: at every gas volume at or above it, p30 and f_gas stay
+    /// below f64::MAX/8 (so the hot path may decide before the `pow`), for parameter sets at
+    /// the ends of their declared ranges; and it is not far above the smallest volume whose
+    /// pressure is finite (within a factor of 2^(1 + 4/γ) of where (V0/V)^γ reaches
+    /// f64::MAX/p0, here 1e-3 of V0 or less for the defaults).
+    #[test]
+    fn the_hot_path_gas_volume_bound_keeps_the_gas_force_far_from_overflow() {
+        let d = Params::default();
+        let sets = [
+            d,
+            Params { gamma: 100.0, ..d },
+            Params {
+                gamma: 1.0,
+                p0: 1e-300,
+                ..d
+            },
+            Params { p0: 1e300, ..d },
+            Params {
+                a_r: 1e3,
+                a_p: 2e3,
+                p0: 1e290,
+                ..d
+            },
+            Params { v0: 1e-300, ..d },
+            Params {
+                v0: 1e300,
+                gamma: 5.0,
+                ..d
+            },
+        ];
+        for p in sets {
+            let vol_min = hot_gas_volume_min(&p);
+            assert!(vol_min > 0.0, "{p:?}");
+            if vol_min.is_infinite() {
+                continue;
+            }
+            let s_min = (vol_min - p.v0) / p.a_r;
+            let mut s = s_min;
+            for _ in 0..200 {
+                s = s.next_down();
+            }
+            let mut taken = 0;
+            for _ in 0..400 {
+                s = s.next_up();
+                if gas_volume(&p, s) >= vol_min {
+                    taken += 1;
+                    let (p30, f_gas) = gas_force(&p, s);
+                    assert!(p30.abs() < f64::MAX / 8.0, "{p:?} s = {s:e}: p30 = {p30:e}");
+                    assert!(f_gas.abs() < f64::MAX / 8.0, "{p:?} s = {s:e}: {f_gas:e}");
+                }
+            }
+            assert!(taken > 0, "{p:?}");
+            // Larger volumes: up to +f64::MAX in s.
+            for s in [s_min * 0.5, 0.0, 1.0, 1e300, f64::MAX] {
+                let (p30, f_gas) = gas_force(&p, s);
+                assert!(p30.is_finite() && f_gas.is_finite(), "{p:?} s = {s:e}");
+            }
+        }
+        // Not needlessly far above the smallest volume with a finite pressure (the defaults).
+        let vol_finite = d.v0 / (f64::MAX / d.p0).powf(1.0 / d.gamma);
+        assert!(hot_gas_volume_min(&d) <= vol_finite * 2f64.powf(1.0 + 4.0 / d.gamma) * 1.01);
+        assert!(hot_gas_volume_min(&d) <= 1e-3 * d.v0);
+        // Outside the declared range of gamma nothing is taken.
+        assert_eq!(
+            hot_gas_volume_min(&Params { gamma: 0.5, ..d }),
+            f64::INFINITY
+        );
+        assert_eq!(
+            hot_gas_volume_min(&Params {
+                gamma: f64::NAN,
+                ..d
+            }),
+            f64::INFINITY
+        );
+    }
 
     // Independent values: the paper's formulas written out again with the default parameters.
     fn paper() -> (f64, f64, f64, f64) {
@@ -878,7 +997,9 @@ mod tests {
         // The force is continuous across the threshold.
         assert!(rel(below.f_damp, above.f_damp) < 1e-8);
         let conventional = Params { relief: false, ..p };
-        assert_eq!(damping(&conventional, &d, 10.0 * v_open).valve, 0);
+        let dc = Derived::new(&conventional);
+        assert_eq!(damping(&conventional, &dc, 10.0 * v_open).valve, 0);
+        assert_eq!(damping(&conventional, &dc, -10.0 * v_open).valve, 0);
     }
 
     /// Parameters chosen so that c = 1 Pa·s²/m² and (p12)_o = 4 Pa exactly (binary fractions):
@@ -1347,15 +1468,15 @@ mod tests {
         // each valve opens exactly at its own velocity, the other direction stays closed there
         let (vr, vc) = (d.dirs[REBOUND].v_open, d.dirs[COMPRESSION].v_open);
         assert!(vr != vc);
-        assert_eq!(valve_at(&p, &d, vr), 1);
-        assert_eq!(valve_at(&p, &d, vr * (1.0 - 1e-12)), 0);
-        assert_eq!(valve_at(&p, &d, -vc), -1);
-        assert_eq!(valve_at(&p, &d, -vc * (1.0 - 1e-12)), 0);
+        assert_eq!(valve_at(&d, vr), 1);
+        assert_eq!(valve_at(&d, vr * (1.0 - 1e-12)), 0);
+        assert_eq!(valve_at(&d, -vc), -1);
+        assert_eq!(valve_at(&d, -vc * (1.0 - 1e-12)), 0);
         let (lo, hi) = (vr.min(vc), vr.max(vc));
         let mid = 0.5 * (lo + hi);
         // between the two opening velocities exactly one direction's valve is open
         assert_eq!(
-            (valve_at(&p, &d, mid) != 0) as i32 + (valve_at(&p, &d, -mid) != 0) as i32,
+            (valve_at(&d, mid) != 0) as i32 + (valve_at(&d, -mid) != 0) as i32,
             1
         );
         // force setting: the valve opens where the damping force reaches F_relief (both forms)
@@ -1619,8 +1740,8 @@ mod tests {
             }
             // the valve opens exactly there, and the force is continuous across it
             let vr = d.dirs[REBOUND].v_open;
-            assert_eq!(valve_at(&p, &d, vr * (1.0 - 1e-12)), 0);
-            assert_eq!(valve_at(&p, &d, vr), 1);
+            assert_eq!(valve_at(&d, vr * (1.0 - 1e-12)), 0);
+            assert_eq!(valve_at(&d, vr), 1);
             let (a, b) = (damping_in(&p, &d, vr, 0), damping_in(&p, &d, vr, 1));
             assert!(rel(a.f_damp, b.f_damp) < 1e-12, "{} {}", a.f_damp, b.f_damp);
             assert!(rel(a.p12, b.p12) < 1e-12);
@@ -1961,7 +2082,7 @@ mod tests {
                     };
                     let ((pa, da), (pb, db)) = (at(0.7 - h), at(0.7 + h));
                     for v in ASYM_V {
-                        let valve = valve_at(&p, &d, v);
+                        let valve = valve_at(&d, v);
                         let (a, b) = (
                             damping_in(&pa, &da, v, valve),
                             damping_in(&pb, &db, v, valve),
