@@ -572,7 +572,7 @@ fn the_input_hot_path_and_the_general_path_agree_at_the_edges_of_the_inputs() {
                 let before = *hot.model();
                 // The hot path itself, then (declined) the same call's general path.
                 let a = if hot.try_set_real_hot(&inputs, &[s, v]) {
-                    hot_taken += 1;
+                    hot_taken += usize::from(v != 0.0);
                     Status::Ok
                 } else {
                     hot.set_real(&inputs, &[s, v])
@@ -599,5 +599,9 @@ fn the_input_hot_path_and_the_general_path_agree_at_the_edges_of_the_inputs() {
             }
         }
     }
-    assert!(hot_taken > 100, "{hot_taken} accepted inputs, {oks} ok");
+    // The hot path itself took most of the accepted calls, with moving pistons too.
+    assert!(
+        hot_taken > 100,
+        "{hot_taken} with v_rel != 0 on the hot path, {oks} ok"
+    );
 }

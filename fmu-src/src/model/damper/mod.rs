@@ -2,6 +2,8 @@
 //! the dissipated energy as a continuous state, the relief valve as a discrete state with its
 //! event indicators, directional derivatives. No FMI here (see `fmi_layer::fmi2`).
 
+#[cfg(test)]
+mod hot_path_tests;
 pub mod physics;
 pub mod variables;
 
@@ -1056,15 +1058,13 @@ impl Model for Damper {
             return false;
         }
         // Stored before the call (nothing is kept across it); the hot path makes no messages,
-        // so the valve's change is only acknowledged (as `acknowledge_events`; without end
-        // stops, D17, `stop` is 0 and acknowledged already).
+        // so the valve's change is only acknowledged (as `acknowledge_events`). Without end
+        // stops (D17; `plain` implies none) `stop` and `reported_stop` are 0: setting
+        // `stops = false` clears them, and a decoded state is refused otherwise (`check_plain`).
         self.s_rel = s;
         self.v_rel = v;
         self.valve = valve;
         self.reported_valve = valve;
-        if self.reported_stop != self.stop {
-            self.reported_stop = self.stop;
-        }
         self.hot.f_damp = f_damp;
         self.hot.loss = loss;
         self.hot.f_fric = 0.0;

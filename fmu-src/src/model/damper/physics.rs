@@ -863,13 +863,14 @@ mod tests {
                 gamma: 5.0,
                 ..d
             },
+            Params {
+                p0: f64::MAX / 128.0,
+                ..d
+            },
         ];
         for p in sets {
             let vol_min = hot_gas_volume_min(&p);
-            assert!(vol_min > 0.0, "{p:?}");
-            if vol_min.is_infinite() {
-                continue;
-            }
+            assert!(vol_min > 0.0 && vol_min.is_finite(), "{p:?}: {vol_min:e}");
             let s_min = (vol_min - p.v0) / p.a_r;
             let mut s = s_min;
             for _ in 0..200 {
@@ -889,8 +890,18 @@ mod tests {
             // Larger volumes: up to +f64::MAX in s.
             for s in [s_min * 0.5, 0.0, 1.0, 1e300, f64::MAX] {
                 let (p30, f_gas) = gas_force(&p, s);
-                assert!(p30.is_finite() && f_gas.is_finite(), "{p:?} s = {s:e}");
+                assert!(p30.abs() < f64::MAX / 8.0, "{p:?} s = {s:e}: p30 = {p30:e}");
+                assert!(f_gas.abs() < f64::MAX / 8.0, "{p:?} s = {s:e}: {f_gas:e}");
             }
+        }
+        // p0·max(1, A_R) above f64::MAX/64: the bound would not hold (at large volumes f_gas is
+        // p0·A_R already), nothing is taken.
+        for p0 in [f64::MAX / 32.0, 1e308] {
+            assert_eq!(
+                hot_gas_volume_min(&Params { p0, ..d }),
+                f64::INFINITY,
+                "{p0:e}"
+            );
         }
         // Not needlessly far above the smallest volume with a finite pressure (the defaults).
         let vol_finite = d.v0 / (f64::MAX / d.p0).powf(1.0 / d.gamma);
