@@ -142,6 +142,34 @@ def _opts(args):
     return {"tol": args.tol, "t_max": args.t_max}
 
 
+def _meta(args, st, cases=None, freqs=None, road=None, t_end=None, extra=()):
+    """Provenance lines of a quarter-car command's result file (quartercar.provenance): the FMU,
+    the preset and every --set, the cases, the excitation (frequencies with the steady-state
+    options, or the bump / road CSV with the duration and the integrator's tolerances)."""
+    import inspect
+    from .provenance import fmu_line, settings_lines
+    items = [("fmu", fmu_line(args.fmu))] + settings_lines(args, st)
+    if cases is not None:
+        items.append(("cases", cases))
+    if freqs is not None:
+        items.append(("excitation", "harmonic road input x_i = X_i sin(2 pi f t), X_i per row (column X_i), "
+                                    "started from the harmonic-balance state (docs/rig.md)"))
+        items.append(("frequencies", f"{len(freqs)} [Hz]: " + " ".join(f"{f:.10g}" for f in freqs)))
+        items.append(("steady state", f"tolerance {args.tol:g}, at most {args.t_max:g} s simulated per frequency"))
+    if road is not None:
+        from .model import Bump
+        if isinstance(road, Bump):
+            items.append(("road", f"half-round bump, h {road.h:g} m, u0 {road.u0:g} m, speed {road.speed:g} m/s"))
+        else:
+            items.append(("road", f"CSV {args.road_csv} (time-based, columns t, x_i)"))
+        from .bump import transient
+        d = {k: v.default for k, v in inspect.signature(transient).parameters.items()}
+        items.append(("duration", f"{t_end:g} s per case, from rest"))
+        items.append(("integration", f"{d['coupling']} coupling, rtol {d['rtol']:g}, atol_rel {d['atol_rel']:g}, "
+                                     f"output every {d['dt_out']:g} s"))
+    return items + list(extra)
+
+
 def cmd_figures(args):
     from . import figures as F
     from .bump import transient
@@ -194,10 +222,13 @@ def cmd_figures(args):
                           progress=progress, options=_opts(args), desc="quarter-car sweeps")
         sd = [r for r in rows if r["model"] == "sdof"]
         qc = [r for r in rows if r["model"] == "quartercar"]
+        from .provenance import header
         if sd:
-            write_csv(sd, os.path.join(out, "sweep_sdof.csv"))
+            write_csv(sd, os.path.join(out, "sweep_sdof.csv"), header("figures (SDOF sweeps)", _meta(
+                args, st, cases=", ".join(c.name for c in sd_cases), freqs=f_sd)))
         if qc:
-            write_csv(qc, os.path.join(out, "sweep_quartercar.csv"))
+            write_csv(qc, os.path.join(out, "sweep_quartercar.csv"), header("figures (quarter-car sweeps)", _meta(
+                args, st, cases=", ".join(c.name for c in qc_cases), freqs=freqs)))
             qc_rows = qc
         for n in sorted(only):
             if F.FIGURES[n][0] in ("sdof", "quartercar"):
@@ -220,18 +251,20 @@ def cmd_figures(args):
             _signal_columns(cols, c.name, d, model, r)
             peaks.append({"case": c.name, "label": c.title, **r.peaks})
             bump_series[c.name] = (r.t, r.y[:, 0], r.y[:, 1], r.y[:, 2])
-        F.write_columns_csv(os.path.join(out, "bump.csv"), cols)
-        import csv
-        with open(os.path.join(out, "bump_peaks.csv"), "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(peaks[0]))
-            w.writeheader()
-            w.writerows(peaks)
+        from .provenance import header, write_columns, write_rows
+        meta = _meta(args, st, cases=", ".join(p["case"] for p in peaks), road=road, t_end=args.bump_time)
+        write_columns(os.path.join(out, "bump.csv"), cols, header("figures (bump)", meta))
+        write_rows(os.path.join(out, "bump_peaks.csv"), peaks, header("figures (bump peaks)", meta))
         for n in sorted(only):
             if F.FIGURES[n][0] == "bump":
                 paths.append(F.bump_figure(n, bumps, out, t_max=args.bump_time))
     if "fig_fv" in only:
         data = F.force_velocity_data(args.fmu, ov)
-        F.write_columns_csv(os.path.join(out, "force_velocity.csv"), data)
+        from .provenance import header, write_columns
+        write_columns(os.path.join(out, "force_velocity.csv"), data, header("figures (force-velocity)", _meta(
+            args, st, cases=", ".join(k for k in data if k != "v_rel"), extra=[
+                ("columns", "v_rel, then the FMU's f_damp of each damper at s_rel = 0")])),
+            units={k: "N" for k in data if k != "v_rel"})
         paths.append(F.force_velocity_figure(data, out))
     from .sweep import by_case
     from . import claims as C
@@ -301,7 +334,11 @@ def cmd_claims(args):
     with open(args.out, "w") as fh:
         fh.write(text + ("\n" + notes if notes else ""))
     if args.csv:
-        write_csv(rows, args.csv)
+        from .provenance import header
+        write_csv(rows, args.csv, header("claims --csv", _meta(
+            args, st, cases="the paper's quarter-car cases for every relief form (quartercar.claims.FORMS: "
+                            + "; ".join(f"{f} = {t} {form}" for f, t, form in C.FORMS) + ")", freqs=freqs,
+            extra=[("rows", f"taken from {args.rows}" if args.rows else "swept by this run")])))
     n = C.counts(results)
     print("claims that hold: " + ", ".join(f"{t} {n[f]} of {len(results[f])}" for f, t, _ in C.FORMS)
           + f" -> {args.out} ({time.perf_counter() - t0:.0f} s)")
@@ -321,8 +358,10 @@ def cmd_sweep(args):
     cases = [Case(name, p, args.model, veh) for _, (name, p) in specs]
     rows = sweep(cases, freqs, args.fmu, n_workers=args.workers, scheduler=args.scheduler,
                  progress=not args.no_progress, options=_opts(args))
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
-    write_csv(rows, args.out)
+    from .provenance import header
+    write_csv(rows, args.out, header("sweep", _meta(
+        args, st, cases=f"model {args.model}; " + "; ".join(f"{name} = {s}" for s, (name, _) in specs),
+        freqs=freqs)))
     print(f"wrote {len(rows)} rows to {args.out}")
     return 0
 
@@ -340,7 +379,6 @@ def _signal_columns(cols, name, damper, model, r):
 def cmd_bump(args):
     from tqdm.auto import tqdm
     from .bump import transient
-    from .figures import write_columns_csv
     from .model import Bump, QuarterCar, TableInput
     from .roads import RoadCsvError
     from .sweep import _damper
@@ -368,8 +406,9 @@ def cmd_bump(args):
             cols = {"t": r.t, "x_i": r.x_i}
         _signal_columns(cols, name, d, model, r)
         print(name, {k: round(v, 6) for k, v in r.peaks.items()})
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
-    write_columns_csv(args.out, cols)
+    from .provenance import header, write_columns
+    write_columns(args.out, cols, header("bump", _meta(
+        args, st, cases="; ".join(f"{name} = {s}" for s, (name, _) in specs), road=road, t_end=args.bump_time)))
     print(f"wrote {args.out}")
     return 0
 

@@ -119,46 +119,36 @@ def run(damper, stroke: float, velocities, cycles: int = 3, points: int = 400) -
 
 
 def provenance(damper, preset, sets, stroke, velocities, cycles, points) -> list[str]:
-    md = damper.md
-    guid = getattr(md, "guid", None) or getattr(md, "instantiationToken", "")
-    return [
-        f"FMU: {damper.path} (FMI {md.fmiVersion}, modelName {md.modelName}, GUID {guid}, "
-        f"version {getattr(md, 'version', None) or '?'}, generated {md.generationDateAndTime or '?'})",
-        f"preset: {preset or 'none (the FMU start values)'}",
-        "--set: " + (" ".join(sets) if sets else "none"),
-        f"stroke amplitude: {stroke:g} m (stroke {2 * stroke * 1e3:g} mm peak to peak); {cycles} cycles per "
-        f"velocity, the last measured, {points} points per cycle",
-        "peak velocities [m/s]: " + ",".join(f"{v:g}" for v in velocities),
-        "f: the FMU's output f, measured from static equilibrium (the static gas preload p0*A_R is not in it, "
-        "docs/model.md D11); rebound (extension, v_rel > 0) f > 0",
-    ]
+    """The comment lines of the dyno CSVs (quartercar.provenance.header): the command, the rig and
+    its git commit, the FMU (GUID, model, version, FMI version), the preset, every --set, the stroke
+    and the peak velocities."""
+    from .provenance import fmu_line, header
+    return header("dyno", [
+        ("fmu", fmu_line(damper.path)),
+        ("preset", preset or "none (the FMU start values)"),
+        ("set", "; ".join(sets) if sets else "none"),
+        ("stroke amplitude", f"{stroke:g} m (stroke {2 * stroke * 1e3:g} mm peak to peak); {cycles} cycles per "
+                             f"velocity, the last measured, {points} points per cycle"),
+        ("peak velocities [m/s]", ",".join(f"{v:g}" for v in velocities)),
+        ("f", "the FMU's output f, measured from static equilibrium (the static gas preload p0*A_R is not in it, "
+              "docs/model.md D11); rebound (extension, v_rel > 0) f > 0"),
+    ])
 
 
 def write_csvs(path: str, pts: list[DynoPoint], header: list[str]) -> str:
-    """The characteristic into ``path``, the loops into ``<path stem>_loops.csv``; returns the latter."""
-    import csv
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    """The characteristic into ``path``, the loops into ``<path stem>_loops.csv``, each with the
+    comment lines ``header`` and a units row (quartercar.provenance); returns the latter."""
+    from .provenance import write_rows
     stem, _ = os.path.splitext(path)
     loops = stem + "_loops.csv"
-    with open(path, "w", newline="") as fh:
-        for h in header:
-            fh.write(f"# {h}\n")
-        fh.write("# f_rebound/f_compression: f at mid-stroke (s_rel = 0, v_rel = +/-v_peak); f_max/f_min: extremes "
-                 "over the cycle; work: loop integral of f ds; energy: the FMU's energy output over the cycle\n")
-        w = csv.writer(fh)
-        w.writerow(["v_peak", "freq", "f_rebound", "f_compression", "f_max", "f_min", "work", "energy"])
-        for p in pts:
-            w.writerow([f"{x:.10g}" for x in (p.v_peak, p.freq, p.f_rebound, p.f_compression, p.f_max, p.f_min,
-                                              p.work, p.energy)])
-    with open(loops, "w", newline="") as fh:
-        for h in header:
-            fh.write(f"# {h}\n")
-        fh.write("# the measured cycle of every peak velocity: s_rel [m], v_rel [m/s], f [N]\n")
-        w = csv.writer(fh)
-        w.writerow(["v_peak", "s_rel", "v_rel", "f"])
-        for p in pts:
-            for s, v, f in zip(p.s, p.v, p.f):
-                w.writerow([f"{p.v_peak:.10g}", f"{s:.10g}", f"{v:.10g}", f"{f:.10g}"])
+    keys = ["v_peak", "freq", "f_rebound", "f_compression", "f_max", "f_min", "work", "energy"]
+    write_rows(path, [{k: float(getattr(p, k)) for k in keys} for p in pts], list(header) + [
+        "columns: f_rebound/f_compression: f at mid-stroke (s_rel = 0, v_rel = +/-v_peak); f_max/f_min: extremes "
+        "over the cycle; work: loop integral of f ds; energy: the FMU's energy output over the cycle"], keys=keys)
+    write_rows(loops, [{"v_peak": float(p.v_peak), "s_rel": float(s), "v_rel": float(v), "f": float(f)}
+                       for p in pts for s, v, f in zip(p.s, p.v, p.f)],
+               list(header) + ["columns: the measured cycle of every peak velocity"],
+               keys=["v_peak", "s_rel", "v_rel", "f"])
     return loops
 
 

@@ -1,7 +1,6 @@
 """Figures of the paper's Results section (matplotlib, Agg backend) and their CSV data."""
 from __future__ import annotations
 
-import csv
 import os
 
 import matplotlib
@@ -235,13 +234,3 @@ def force_velocity_figure(data, out_dir, v_max=0.05, dpi=130):
         a.legend(fontsize=8)
     log_ticks(a2)
     return _save(fig, "fig_fv", out_dir, dpi)
-
-
-def write_columns_csv(path, columns: dict):
-    keys = list(columns)
-    n = len(columns[keys[0]])
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(keys)
-        for i in range(n):
-            w.writerow([f"{columns[k][i]:.10g}" for k in keys])

@@ -34,14 +34,31 @@ _SERIES_UNITS = {"t": "s", "z": "m", "theta": "rad", "phi": "rad", "z_dot": "m/s
                  "phi_dot": "rad/s", "a_z_cg": "m/s^2", "a_theta": "rad/s^2", "a_phi": "rad/s^2",
                  "a_z_seat": "m/s^2", "z_r": "m", "s_rel": "m", "v_rel": "m/s", "f": "N", "f_damp": "N",
                  "valve": "-", "F_tyre": "N", "F_tyre_dyn": "N", "s": "m", "z_left": "m", "z_right": "m"}
+#: units of the quarter-car commands' columns (sweep rows, bump series and peaks, dyno; docs/rig.md)
+_QUARTERCAR_UNITS = {
+    # sweep rows: the case's damper parameters and the steady-state results
+    "case": "", "label": "", "model": "", "relief": "", "k": "N/m", "X_i": "m", "freq_hz": "Hz", "steady": "",
+    "T_disp": "-", "T_disp_peak": "-", "T_vel": "-", "T_vel_peak": "-", "Tu_disp": "-", "Tu_disp_peak": "-",
+    "z_amp": "m", "vrel_amp": "m/s", "p12_amp": "Pa", "fdamp_amp": "N", "beta_peak": "-", "beta_eq": "-",
+    "valve_open_frac": "-", "residual": "-", "amp_change": "-", "n_extrapolations": "-",
+    "n_extrapolations_rejected": "-", "window_periods": "-", "n_evals": "-", "status": "",
+    # bump series (<case>:x ...) and peaks
+    "x_i": "m", "x": "m", "xd": "m/s", "x1": "m", "x1d": "m/s", "xdd": "m/s^2", "x1dd": "m/s^2",
+    "x_max": "m", "x_min": "m", "xd_absmax": "m/s", "x1_max": "m", "x1_min": "m", "t_x_max": "s",
+    # dyno characteristic and loops
+    "v_peak": "m/s", "freq": "Hz", "f_rebound": "N", "f_compression": "N", "f_max": "N", "f_min": "N",
+    "work": "J", "energy": "J"}
 
 
 def unit(column: str) -> str:
-    """The unit of a column the vehicle commands write ('' for text columns)."""
+    """The unit of a column the rig's commands write ('' for text columns, and for a column it does
+    not know: a writer passes those, e.g. force_velocity.csv's per-damper columns)."""
     from .kpi import UNITS
     last = column.rsplit(":", 1)[-1]
     if last in _SERIES_UNITS:
         return _SERIES_UNITS[last]
+    if last in _QUARTERCAR_UNITS:
+        return _QUARTERCAR_UNITS[last]
     if last.startswith("z_u"):
         return "m/s" if last.endswith("_dot") else "m"
     base = last[:-4] if last.endswith("_std") else last
@@ -92,9 +109,10 @@ def header(command: str, items: list) -> list:
         [f"{k}: {v}" for k, v in items]
 
 
-def write_rows(path: str, rows: list, meta: list, keys: list | None = None):
-    """Rows (dicts) into a CSV with the comment lines ``meta`` and a units row; keys starting with
-    '_' are not written; floats with 10 significant digits."""
+def write_rows(path: str, rows: list, meta: list, keys: list | None = None, units: dict | None = None):
+    """Rows (dicts) into a CSV with the comment lines ``meta`` and a units row (``units`` {column:
+    unit} before :func:`unit`); keys starting with '_' are not written; floats with 10 significant
+    digits."""
     os.makedirs(os.path.dirname(os.path.abspath(path)) or ".", exist_ok=True)
     if keys is None:
         keys = []
@@ -105,14 +123,15 @@ def write_rows(path: str, rows: list, meta: list, keys: list | None = None):
             fh.write(f"# {line}\n")
         w = csv.writer(fh)
         w.writerow(keys)
-        w.writerow(units_row(keys))
+        w.writerow(units_row(keys, units))
         for r in rows:
             w.writerow([_fmt(r.get(k, "")) for k in keys])
     return path
 
 
-def write_columns(path: str, columns: dict, meta: list):
-    """Equal-length columns {name: array} into a CSV with comment lines and a units row."""
+def write_columns(path: str, columns: dict, meta: list, units: dict | None = None):
+    """Equal-length columns {name: array} into a CSV with comment lines and a units row (``units``
+    {column: unit} before :func:`unit`)."""
     keys = list(columns)
     n = len(columns[keys[0]])
     os.makedirs(os.path.dirname(os.path.abspath(path)) or ".", exist_ok=True)
@@ -121,14 +140,15 @@ def write_columns(path: str, columns: dict, meta: list):
             fh.write(f"# {line}\n")
         w = csv.writer(fh)
         w.writerow(keys)
-        w.writerow(units_row(keys))
+        w.writerow(units_row(keys, units))
         for i in range(n):
             w.writerow([f"{columns[k][i]:.10g}" for k in keys])
     return path
 
 
-def units_row(keys) -> list:
-    cells = [f"[{unit(k)}]" for k in keys]
+def units_row(keys, units: dict | None = None) -> list:
+    given = units or {}
+    cells = [f"[{given[k] if k in given else unit(k)}]" for k in keys]
     cells[0] = "#" + cells[0]
     return cells
 

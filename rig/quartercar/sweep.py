@@ -180,19 +180,20 @@ def problem_report(rows):
     return lines
 
 
-def write_csv(rows, path):
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=CASE_COLUMNS + RESULT_COLUMNS, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in r.items()})
+def write_csv(rows, path, meta=()):
+    """Sweep rows into ``path`` (columns CASE_COLUMNS + RESULT_COLUMNS) with the provenance lines
+    ``meta`` (quartercar.provenance.header) and the units row."""
+    from .provenance import write_rows
+    write_rows(path, rows, list(meta), keys=CASE_COLUMNS + RESULT_COLUMNS)
 
 
 def read_csv(path):
+    """The rows of a sweep CSV (the '#' provenance lines and units row skipped; a file without them
+    reads as well)."""
+    from .provenance import data_lines
     out = []
     with open(path, newline="") as fh:
-        for r in csv.DictReader(fh):
+        for r in csv.DictReader(data_lines(fh)):
             row = {}
             for k, v in r.items():
                 if k in ("case", "label", "model", "status"):

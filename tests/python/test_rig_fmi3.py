@@ -144,7 +144,9 @@ def test_the_cli_gives_the_same_numbers_with_either_fmu(fmus, tmp_path):
                            cwd=ROOT, env={**os.environ, "PYTHONPATH": os.path.join(ROOT, "rig")},
                            capture_output=True, text=True, timeout=600)
         assert r.returncode == 0, r.stderr[-2000:]
-        data = np.genfromtxt(out, delimiter=",", names=True)
+        # the header follows the '#' provenance lines; genfromtxt skips the '#' units row after it
+        n_meta = next(i for i, ln in enumerate(out.read_text().splitlines()) if not ln.startswith("#"))
+        data = np.genfromtxt(out, delimiter=",", names=True, skip_header=n_meta)
         cols.append(data)
     a, b = cols
     assert a.dtype.names == b.dtype.names and len(a.dtype.names) > 3

@@ -468,7 +468,8 @@ def test_cli_writes_figures_and_csv(fmu, tmp_path):
     for name in ("fig03_p12_sdof.png", "fig06_velocity_transmissibility.png", "fig_force_velocity.png",
                  "sweep_sdof.csv", "sweep_quartercar.csv", "force_velocity.csv"):
         assert (tmp_path / name).stat().st_size > 0, name
-    header = (tmp_path / "sweep_quartercar.csv").read_text().splitlines()[0]
+    # the header is the first line after the '#' provenance lines (tests/python/test_rig_provenance.py)
+    header = next(ln for ln in (tmp_path / "sweep_quartercar.csv").read_text().splitlines() if not ln.startswith("#"))
     assert header.startswith("case,label,model,n,relief,nu,k,X_i,freq_hz,steady,T_disp")
     # the CSV's numbers are the rig's: check a few against the independent reference
     from quartercar.sweep import read_csv
@@ -486,7 +487,7 @@ def test_cli_writes_figures_and_csv(fmu, tmp_path):
     import csv
     from quartercar import damper_ref as dr
     with open(tmp_path / "force_velocity.csv", newline="") as fh:
-        fv = list(csv.DictReader(fh))
+        fv = list(csv.DictReader(ln for ln in fh if not ln.startswith("#")))
     assert len(fv) > 800
     for r in fv:
         v = float(r["v_rel"])
