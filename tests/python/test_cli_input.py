@@ -169,6 +169,29 @@ CASES = {
     "vehicle-figures road class": (["vehicle-figures", "--road-class", "K", "--out", "{d}/vf"], ["--road-class K", "A, B"]),
 }
 
+# the semi-active control options (docs/vehicle.md "Semi-active control": gains in [0, 1e6] N*s/m,
+# u_min <= u_max in the FMU's u_orifice range [0.05, 2], a sample period in [0, 0.1] s, 0 = every
+# step); each on both commands that take them
+CONTROL = {
+    "unknown law": (["--control", "sky"], ["--control", "'sky'", "skyhook", "groundhook", "hybrid"]),
+    "gain with passive": (["--control", "passive", "--sky-gain", "100"], ["--sky-gain", "--control passive"]),
+    "limit without control": (["--u-min", "0.5"], ["--u-min", "no --control", "skyhook, groundhook or hybrid"]),
+    "ground gain with skyhook": (["--control", "skyhook", "--ground-gain", "10"], ["--ground-gain", "--control skyhook"]),
+    "sky gain with groundhook": (["--control", "groundhook", "--sky-gain", "10"], ["--sky-gain", "--control groundhook"]),
+    "negative sky gain": (["--control", "skyhook", "--sky-gain", "-5"], ["--sky-gain", "-5", "[0, 1e+06]"]),
+    "negative ground gain": (["--control", "hybrid", "--ground-gain", "-0.001"], ["--ground-gain", "-0.001", "[0, 1e+06]"]),
+    "gain not a number": (["--control", "hybrid", "--ground-gain", "abc"], ["--ground-gain", "'abc'", "not a finite number"]),
+    "u_min below the FMU's range": (["--control", "skyhook", "--u-min", "0.01"], ["--u-min", "0.01", "[0.05, 2]"]),
+    "u_max above the FMU's range": (["--control", "skyhook", "--u-max", "2.5"], ["--u-max", "2.5", "[0.05, 2]"]),
+    "u_min above u_max": (["--control", "skyhook", "--u-min", "1.5", "--u-max", "1"],
+                          ["--u-min 1.5", "--u-max 1", "u_min <= u_max", "[0.05, 2]"]),
+    "negative period": (["--control", "skyhook", "--control-period", "-0.001"], ["--control-period", "-0.001", "[0, 0.1]"]),
+    "NaN period": (["--control", "skyhook", "--control-period", "nan"], ["--control-period", "nan", "[0, 0.1]"]),
+    "period above 0.1 s": (["--control", "groundhook", "--control-period", "0.5"], ["--control-period", "0.5", "[0, 0.1]"]),
+}
+CASES.update({f"control: {name} ({cmd})": ([cmd, *args], expected) for name, (args, expected) in CONTROL.items()
+              for cmd in ("fullcar", "kpi")})
+
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_bad_input_is_one_clear_line(name, fmu, files):
@@ -186,14 +209,17 @@ def test_bad_input_is_one_clear_line(name, fmu, files):
     for need in ("{fmu3}", "{body}"):
         if need in " ".join(CASES[name][0]) and not os.path.isfile(fill[need.strip("{}")]):
             pytest.skip(f"{fill[need.strip('{}')]} not built")
+    out = None
     if "--out" not in args:
-        args += ["--out", str(files / "out.csv")]
+        out = files / ("out_" + "".join(c if c.isalnum() else "_" for c in name) + ".csv")
+        args += ["--out", str(out)]
     if args[0] != "road":
         args.append("--no-progress")
     t0 = time.perf_counter()
     p = run(args, env_extra=env)
     one_line_refusal(p, *expected)
     assert p.returncode == 2, p.stderr  # refused as input, before any simulation
+    assert out is None or not out.exists(), out  # and nothing written
     assert time.perf_counter() - t0 < 60
     if name == "bad road-CSV value":
         assert p.stderr.count("road CSV") == 1, p.stderr  # the prefix once

@@ -254,32 +254,8 @@ def test_passive_control_is_bit_for_bit_no_control(fmu, tmp_path):
     assert "FL:u_orifice" in header
 
 
-BAD = {
-    "gain with passive": (["--control", "passive", "--sky-gain", "100"], ["--sky-gain", "--control passive"]),
-    "limit without control": (["--u-min", "0.5"], ["--u-min", "no --control", "skyhook, groundhook or hybrid"]),
-    "ground gain with skyhook": (["--control", "skyhook", "--ground-gain", "10"], ["--ground-gain", "--control skyhook"]),
-    "sky gain with groundhook": (["--control", "groundhook", "--sky-gain", "10"], ["--sky-gain", "--control groundhook"]),
-    "u_min below the FMU's range": (["--control", "skyhook", "--u-min", "0.01"], ["--u-min", "0.01", "[0.05, 2]"]),
-    "u_max above the FMU's range": (["--control", "skyhook", "--u-max", "2.5"], ["--u-max", "2.5", "[0.05, 2]"]),
-    "u_min above u_max": (["--control", "skyhook", "--u-min", "1.5", "--u-max", "1"],
-                          ["--u-min 1.5", "--u-max 1", "u_min <= u_max", "[0.05, 2]"]),
-    "negative gain": (["--control", "skyhook", "--sky-gain", "-5"], ["--sky-gain", "-5", "[0, 1e+06]"]),
-    "not a number": (["--control", "hybrid", "--ground-gain", "abc"], ["--ground-gain", "'abc'", "not a finite number"]),
-    "negative period": (["--control", "skyhook", "--control-period", "-0.001"], ["--control-period", "-0.001", "[0, 0.1]"]),
-    "unknown law": (["--control", "sky"], ["--control", "'sky'", "skyhook"]),
-}
-
-
-@pytest.mark.parametrize("cmd", ["fullcar", "kpi"])
-@pytest.mark.parametrize("name", sorted(BAD))
-def test_bad_control_options_one_line(fmu, tmp_path, cmd, name):
-    args, expected = BAD[name]
-    p = run_cli([cmd, "--fmu", fmu, "--time", "1", "--no-progress", "--out", tmp_path / "x.csv", *args], timeout=120)
-    lines = p.stderr.splitlines()
-    assert p.returncode != 0 and "Traceback" not in p.stderr and len(lines) == 1, p.stderr[-2000:]
-    for e in expected:
-        assert e in lines[0], (e, lines[0])
-    assert not (tmp_path / "x.csv").exists()
+# the bad values of the control options (--control, --sky-gain, --ground-gain, --u-min, --u-max,
+# --control-period on fullcar and kpi) are in tests/python/test_cli_input.py's table (CONTROL)
 
 
 # --------------------------------------------------------------------------- the study of docs/vehicle.md
