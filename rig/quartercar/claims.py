@@ -158,9 +158,13 @@ def evaluate(qc: dict, bumps: dict, bump_t_after: float = 0.09):
         f"second peak at {f2:.2f} Hz; unsprung resonance sqrt((k_s+k_t)/m_u)/2π = {f_u:.1f} Hz; "
         f"locked suspension sqrt(k_t/(m_s+m_u))/2π = {f_wh:.2f} Hz (the n=2 orifice damping nearly "
         f"locks the suspension)", abs(f2 - f_u) < 0.2 * f_u, "second_peak_is_unsprung_resonance")
-    f_ok, _ = low_frequency_agreement(c2, m10, "T_vel_peak")
+    f_ok, rel0 = low_frequency_agreement(c2, m10, "T_vel_peak")
+    f_low = min(r["freq_hz"] for r in c2)
     add("modified (n=2, ν=1) equals conventional at low frequency", "Fig. 6",
-        f"identical within 0.1 % from 0.5 Hz up to {f_ok:.2f} Hz (relief valve closed)",
+        f"identical within 0.1 % from {f_low:g} Hz up to {f_ok:.2f} Hz (relief valve closed)"
+        if f_ok is not None else
+        f"not identical within 0.1 % even at the lowest frequency of the grid, {f_low:g} Hz "
+        f"(relative difference {rel0:.2g})",
         f_ok is not None and f_ok >= 0.9, "modified_equals_conventional_at_low_frequency",
         [r for r in r10 if f_ok is None or r["freq_hz"] <= f_ok])
     (_, m1), (fm2, m2) = split_peaks(m10, "T_vel_peak")

@@ -352,3 +352,17 @@ def test_highest_frequency_of_the_quarter_car():
     got = highest_frequency("QuarterCar", {"m_s": ms, "m_u": mu, "k_s": ks, "k_t": kt}, [kg])
     assert got == pytest.approx(math.sqrt(w2), rel=1e-12)
     assert highest_frequency("SDOF", {"m": 240.0, "k": 16000.0}, [1000.0]) == pytest.approx(math.sqrt(17000 / 240), rel=1e-15)
+
+
+def test_claims_on_a_grid_whose_lowest_frequency_already_opens_the_valve(tmp_path):
+    """A grid starting above the relief valves' opening (3 and 6 Hz: the modified damper differs
+    from the conventional one already at 3 Hz) leaves no low-frequency band where the two agree:
+    claim 4 says so and does not hold, instead of the command failing on the missing band."""
+    out = tmp_path / "claims.md"
+    p = run(["claims", "--freqs", "3,6", "--refine", "", "--bump-time", "0.5", "--no-progress", "--out", out])
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert "Traceback" not in p.stderr
+    row = next(line for line in out.read_text().splitlines() if line.startswith("| 4 |"))
+    assert "not identical within 0.1 % even at the lowest frequency of the grid, 3 Hz" in row, row
+    cells = [c.strip() for c in row.strip().strip("|").split("|")]
+    assert cells[4] == "**no**", cells  # the default relief form's verdict
