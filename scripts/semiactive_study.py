@@ -8,9 +8,10 @@ KPIs, steps, wall time) into ``docs/semiactive_runs.csv``; tests/python/test_sem
 docs/vehicle.md's table against it and recomputes some of its rows.
 
     PYTHONPATH=rig .venv/bin/python scripts/semiactive_study.py [--classes C,D] [--seeds 1,2,3] [--jobs 2]
+    PYTHONPATH=rig .venv/bin/python scripts/semiactive_study.py --dampers skyhook_modified   # rerun some
     PYTHONPATH=rig .venv/bin/python scripts/semiactive_study.py --table   # docs/vehicle.md's table
 
-About 15 CPU minutes (AMD EPYC, one core per job).
+About 10 CPU minutes (AMD EPYC, quiet, one core per job: 108 runs in 4.9 min on 2 jobs).
 """
 from __future__ import annotations
 
@@ -43,6 +44,10 @@ DAMPERS = (
     ("hybrid_orifice", [*CONV, *NO_BLEED, "--control", "hybrid", "--sky-gain", "2000", "--ground-gain", "1000",
                         "--u-min", "0.05", "--u-max", "2"],
      "hybrid sky/groundhook on the same bleed-less damper"),
+    ("skyhook_modified", ["--case", "mod:n=2", *CAR, "--control", "skyhook", "--sky-gain", "2000", "--u-min", "0.3",
+                          "--u-max", "2"],
+     "skyhook on the modified car damper (relief valves on: the controller scales the orifice, the valves "
+     "still cap its force)"),
 )
 KPIS = ("a_wz", "vdv_z", "tyre_load_rms_max", "tyre_load_rms_rel_max", "travel_rms_max", "travel_peak_max",
         "lift_off_frac_max")
@@ -126,20 +131,35 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default=str(OUT))
     ap.add_argument("--table", action="store_true", help="only print docs/vehicle.md's table from --out")
+    ap.add_argument("--dampers", help="comma-separated names of DAMPERS to run; their rows replace theirs in "
+                                      "--out, the other dampers' rows are kept (default: all, --out rewritten)")
     a = ap.parse_args(argv)
     if a.table:
         print(table(a.out))
         return
-    jobs = [(n, d, c, int(s)) for c in a.classes.split(",") for s in a.seeds.split(",") for n, d, _ in DAMPERS]
+    names = [d[0] for d in DAMPERS]
+    chosen = names if a.dampers is None else a.dampers.split(",")
+    unknown = [n for n in chosen if n not in names]
+    if unknown:
+        raise SystemExit(f"--dampers {a.dampers}: unknown {', '.join(unknown)}; allowed: {', '.join(names)}")
+    jobs = [(n, d, c, int(s)) for c in a.classes.split(",") for s in a.seeds.split(",") for n, d, _ in DAMPERS
+            if n in chosen]
     with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(a.jobs) as ex:
         rows = [r for rs in ex.map(lambda j: run_one(*j, tmp), jobs) for r in rs]
+    if a.dampers is not None and os.path.exists(a.out):
+        with open(a.out) as fh:
+            kept = [r for r in csv.DictReader(fh) if r["damper"] not in chosen]
+        # the order of a full run: class, seed, damper, speed
+        rows = sorted(kept + rows, key=lambda r: (r["road_class"], int(r["seed"]), names.index(r["damper"]),
+                                                 float(r["speed"])))
     keys = list(rows[0])
     with open(a.out, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=keys)
         w.writeheader()
         for r in rows:
-            w.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in r.items()})
-    print(f"wrote {a.out} ({len(rows)} runs, {sum(r['wall_s'] for r in rows):.0f} s of simulation wall time)")
+            w.writerow({k: (f"{float(v):.10g}" if k in KPIS or k in ("speed", "time", "wall_s") else v)
+                        for k, v in r.items()})
+    print(f"wrote {a.out} ({len(rows)} runs, {sum(float(r['wall_s']) for r in rows):.0f} s of simulation wall time)")
 
 
 if __name__ == "__main__":

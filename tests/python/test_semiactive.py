@@ -260,7 +260,7 @@ def test_passive_control_is_bit_for_bit_no_control(fmu, tmp_path):
 
 # --------------------------------------------------------------------------- the study of docs/vehicle.md
 RUNS_CSV = ROOT / "docs" / "semiactive_runs.csv"
-STUDY_DAMPERS = ("conventional", "modified", "skyhook", "skyhook_orifice", "hybrid_orifice")
+STUDY_DAMPERS = ("conventional", "modified", "skyhook", "skyhook_orifice", "hybrid_orifice", "skyhook_modified")
 #: the table's columns: (CSV KPI, scale to the printed unit)
 TABLE_KPIS = (("a_wz", 1.0), ("vdv_z", 1.0), ("tyre_load_rms_max", 1.0), ("travel_rms_max", 1000.0))
 
@@ -311,7 +311,7 @@ def test_the_study_csv_is_complete():
 def test_docs_vehicle_md_semiactive_table_is_the_study_csv():
     g = _groups()
     rows = [ln for ln in _study_section().splitlines() if ln.startswith("| C |") or ln.startswith("| D |")]
-    assert len(rows) == len(g) == 30
+    assert len(rows) == len(g) == 36
     for ln in rows:
         cells = [c.strip() for c in ln.strip("|").split("|")]
         key = (cells[0], float(cells[1]), cells[2])
@@ -391,8 +391,9 @@ def test_docs_vehicle_md_semiactive_summary_is_the_study_csv():
     g = _groups()
     text = _study_section()
     flat = " ".join(text.split())
-    rows = [ln for ln in text.splitlines() if re.match(r"\| (modified|skyhook|skyhook_orifice|hybrid_orifice) \| [+−-]", ln)]
-    assert len(rows) == 4
+    rows = [ln for ln in text.splitlines()
+            if re.match(r"\| (modified|skyhook|skyhook_orifice|hybrid_orifice|skyhook_modified) \| [+−-]", ln)]
+    assert len(rows) == 5
     for ln in rows:
         cells = [c.strip() for c in ln.strip("|").split("|")]
         for kpi, cell in zip(SUMMARY_KPIS, cells[1:]):
@@ -408,16 +409,18 @@ def test_docs_vehicle_md_semiactive_summary_is_the_study_csv():
     rel = [100 * s / mu for mu, s in (_mean_std(rows_, "a_wz") for rows_ in g.values())]
     assert _rounds_to(float(np.mean(rel)), float(m.group(1)), 1) and _rounds_to(max(rel), float(m.group(2)), 1), rel
     m = re.search(r"wall time per 20 s run: ([0-9.]+) s \(conventional\), ([0-9.]+) s \(modified\), ([0-9.]+) s "
-                  r"\(skyhook\), ([0-9.]+) s \(skyhook_orifice\), ([0-9.]+) s \(hybrid_orifice\)", flat)
+                  r"\(skyhook\), ([0-9.]+) s \(skyhook_orifice\), ([0-9.]+) s \(hybrid_orifice\), ([0-9.]+) s "
+                  r"\(skyhook_modified\)", flat)
     assert m, "the wall-time sentence"
     for d, printed in zip(STUDY_DAMPERS, m.groups()):
         w = np.mean([float(r["wall_s"]) for k, rs in g.items() if k[2] == d for r in rs])
         assert _rounds_to(w, float(printed), len(printed.split(".")[1])), (d, w, printed)
-    walls = {d: float(p) for d, p in zip(STUDY_DAMPERS, m.groups())}
-    assert "The controlled runs take 2.5–2.9 times longer" in flat
-    ratios = [walls[d] / walls[b] for d in ("skyhook", "skyhook_orifice", "hybrid_orifice")
+    walls = {d: np.mean([float(r["wall_s"]) for k, rs in g.items() if k[2] == d for r in rs]) for d in STUDY_DAMPERS}
+    m = re.search(r"The controlled runs take ([0-9.]+)–([0-9.]+) times longer", flat)
+    assert m, "the controlled runs' wall-time ratio"
+    ratios = [walls[d] / walls[b] for d in ("skyhook", "skyhook_orifice", "hybrid_orifice", "skyhook_modified")
               for b in ("conventional", "modified")]
-    assert round(min(ratios), 1) == 2.5 and round(max(ratios), 1) == 2.9, ratios
+    assert _rounds_to(min(ratios), float(m.group(1)), 1) and _rounds_to(max(ratios), float(m.group(2)), 1), ratios
     # the bullets repeat the summary table's changes
     for pat, keys in ((r"gains little\*\* \(a_wz −(\d+) %\)", [("skyhook", "a_wz")]),
                       (r"does much better \(a_wz −(\d+) %, VDV −(\d+) %\) at the cost of (\d+) % more suspension travel",
@@ -426,11 +429,28 @@ def test_docs_vehicle_md_semiactive_summary_is_the_study_csv():
                        [("skyhook_orifice", "a_wz"), ("skyhook_orifice", "tyre_load_rms_max")]),
                       (r"keeps most of the comfort \(−(\d+) %\) with \+(\d+) % tyre load",
                        [("hybrid_orifice", "a_wz"), ("hybrid_orifice", "tyre_load_rms_max")]),
-                      (r"like the conventional damper's \(\+(\d+) %\)", [("modified", "tyre_load_rms_max")])):
+                      (r"like the conventional damper's \(\+(\d+) %\)", [("modified", "tyre_load_rms_max")]),
+                      (r"adds nothing to comfort\*\* \(a_wz −(\d+) % against the modified damper's −(\d+) %",
+                       [("skyhook_modified", "a_wz"), ("modified", "a_wz")]),
+                      (r"travel \(\+(\d+) % against \+(\d+) %\)",
+                       [("skyhook_modified", "travel_rms_max"), ("modified", "travel_rms_max")])):
         m = re.search(pat, flat)
         assert m, pat
         for (d, kpi), printed in zip(keys, m.groups()):
             assert _rounds_to(abs(_reduction(g, d, kpi)), float(printed), 0), (d, kpi, printed)
+    # skyhook on the modified damper: its a_wz within a few per cent of the modified damper's (seed means)
+    m = re.search(r"within ([0-9.]+) % of the modified damper's at every road and speed point", flat)
+    assert m, "skyhook_modified against modified"
+    worst = max(abs(100 * (_mean_std(g[(c, v, "skyhook_modified")], "a_wz")[0]
+                           / _mean_std(g[(c, v, "modified")], "a_wz")[0] - 1))
+                for c in ("C", "D") for v in (10.0, 20.0, 30.0))
+    assert _rounds_to(worst, float(m.group(1)), 1), worst
+    m = re.search(r"lower at only (\d+) of the 18 seed points", flat)
+    assert m, "skyhook_modified's seed points"
+    seeds = [r for r in _runs() if r["damper"] == "modified"]
+    aw = {(r["road_class"], r["speed"], r["seed"], r["damper"]): float(r["a_wz"]) for r in _runs()}
+    lower = sum(aw[(r["road_class"], r["speed"], r["seed"], "skyhook_modified")] < float(r["a_wz"]) for r in seeds)
+    assert len(seeds) == 18 and lower == int(m.group(1)), lower
     # the ranking for every seed, and the closest pairs on the same road
     order = ("skyhook_orifice", "hybrid_orifice", "modified", "skyhook", "conventional")
     a = {(r["road_class"], float(r["speed"]), r["seed"], r["damper"]): float(r["a_wz"]) for r in _runs()}
