@@ -506,6 +506,21 @@ fn both_finite(f: f64, l: f64) -> bool {
 }
 
 impl Damper {
+    /// The damping force, its loss power and the valve position at v (the paper's damper): the
+    /// valve follows v while `tracking` (its direction is then the sign of v, `force_in_dir`),
+    /// else it stays where it is. `d` must be the derived values of `self.params`.
+    #[inline(always)]
+    fn damping_at(&self, d: &Derived, v: f64) -> (f64, f64, i32) {
+        if self.tracking {
+            let valve = physics::valve_at(d, v);
+            let (f, l) = physics::force_in_dir(d, v < 0.0, v, valve);
+            (f, l, valve)
+        } else {
+            let (f, l) = physics::force_in(&self.params, d, v, self.valve);
+            (f, l, self.valve)
+        }
+    }
+
     /// The hot outputs and valve position at (s, v): validates the gas domain and that they are
     /// finite. `d` must be the derived values of `self.params`.
     #[inline(always)]
@@ -517,15 +532,7 @@ impl Damper {
             return Err(Refused::Gas);
         }
         let (p30, f_gas) = physics::gas_force(p, s);
-        let (f_damp, loss, valve) = if self.tracking {
-            // The valve follows v: its direction is the sign of v (`force_in_dir`).
-            let valve = physics::valve_at(d, v);
-            let (f, l) = physics::force_in_dir(d, v < 0.0, v, valve);
-            (f, l, valve)
-        } else {
-            let (f, l) = physics::force_in(p, d, v, self.valve);
-            (f, l, self.valve)
-        };
+        let (f_damp, loss, valve) = self.damping_at(d, v);
         // f finite implies f_gas, f_damp (and so p30 = -f_gas/A_R) finite: inf + x is inf or
         // NaN. The loss power f_damp·v can overflow on its own; it is finite only if v is
         // (x·±inf and x·NaN are never finite), so v needs no check of its own.
@@ -1045,15 +1052,7 @@ impl Model for Damper {
         if !(vol >= d.hot_gas_volume_min && s < f64::INFINITY) {
             return false;
         }
-        // The valve follows v (`tracking`): its direction is the sign of v (`force_in_dir`).
-        let (f_damp, loss, valve) = if self.tracking {
-            let valve = physics::valve_at(d, v);
-            let (f, l) = physics::force_in_dir(d, v < 0.0, v, valve);
-            (f, l, valve)
-        } else {
-            let (f, l) = physics::force_in(p, d, v, self.valve);
-            (f, l, self.valve)
-        };
+        let (f_damp, loss, valve) = self.damping_at(d, v);
         if !(f_damp.abs() <= f64::MAX / 2.0 && loss.abs() < f64::INFINITY) {
             return false;
         }
