@@ -359,7 +359,9 @@ def test_claims_on_a_grid_whose_lowest_frequency_already_opens_the_valve(tmp_pat
     from the conventional one already at 3 Hz) leaves no low-frequency band where the two agree:
     claim 4 says so and does not hold, instead of the command failing on the missing band."""
     out = tmp_path / "claims.md"
-    p = run(["claims", "--freqs", "3,6", "--refine", "", "--bump-time", "0.5", "--no-progress", "--out", out])
+    # serial (--workers 1): the check is of claims' own messages, not of Dask's at shutdown
+    p = run(["claims", "--freqs", "3,6", "--refine", "", "--bump-time", "0.5", "--no-progress", "--workers", "1",
+             "--out", out])
     assert p.returncode == 0, p.stderr[-3000:]
     assert "Traceback" not in p.stderr
     row = next(line for line in out.read_text().splitlines() if line.startswith("| 4 |"))
