@@ -113,20 +113,11 @@ def write_rows(path: str, rows: list, meta: list, keys: list | None = None, unit
     """Rows (dicts) into a CSV with the comment lines ``meta`` and a units row (``units`` {column:
     unit} before :func:`unit`); keys starting with '_' are not written; floats with 10 significant
     digits."""
-    os.makedirs(os.path.dirname(os.path.abspath(path)) or ".", exist_ok=True)
     if keys is None:
         keys = []
         for r in rows:
             keys += [k for k in r if k not in keys and not k.startswith("_")]
-    with open(path, "w", newline="") as fh:
-        for line in meta:
-            fh.write(f"# {line}\n")
-        w = csv.writer(fh)
-        w.writerow(keys)
-        w.writerow(units_row(keys, units))
-        for r in rows:
-            w.writerow([_fmt(r.get(k, "")) for k in keys])
-    return path
+    return _write(path, meta, keys, units, ([_fmt(r.get(k, "")) for k in keys] for r in rows))
 
 
 def write_columns(path: str, columns: dict, meta: list, units: dict | None = None):
@@ -134,6 +125,12 @@ def write_columns(path: str, columns: dict, meta: list, units: dict | None = Non
     {column: unit} before :func:`unit`)."""
     keys = list(columns)
     n = len(columns[keys[0]])
+    return _write(path, meta, keys, units, ([f"{columns[k][i]:.10g}" for k in keys] for i in range(n)))
+
+
+def _write(path: str, meta: list, keys: list, units: dict | None, rows) -> str:
+    """The file both writers make: the comment lines ``meta``, the header, the units row, then
+    ``rows`` (lists of cells, already formatted)."""
     os.makedirs(os.path.dirname(os.path.abspath(path)) or ".", exist_ok=True)
     with open(path, "w", newline="") as fh:
         for line in meta:
@@ -141,8 +138,7 @@ def write_columns(path: str, columns: dict, meta: list, units: dict | None = Non
         w = csv.writer(fh)
         w.writerow(keys)
         w.writerow(units_row(keys, units))
-        for i in range(n):
-            w.writerow([f"{columns[k][i]:.10g}" for k in keys])
+        w.writerows(rows)
     return path
 
 
